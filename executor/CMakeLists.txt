@@ -1,0 +1,5 @@
+file(GLOB_RECURSE AAKD_EXECUTOR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(AAKD_EXECUTOR_SOURCES)
+  add_library(aakd_executor ${AAKD_EXECUTOR_SOURCES})
+  target_link_libraries(aakd_executor PUBLIC aakd_models aakd_optimizer aakd_trajectories Threads::Threads)
+endif()

@@ -1,0 +1,5 @@
+file(GLOB_RECURSE AAKD_OPTIMIZER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(AAKD_OPTIMIZER_SOURCES)
+  add_library(aakd_optimizer ${AAKD_OPTIMIZER_SOURCES})
+  target_link_libraries(aakd_optimizer PUBLIC Eigen3::Eigen PkgConfig::IPOPT Threads::Threads)
+endif()

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Builds aakd and runs every test: Release (all tests), then the unit tests again under ASan + UBSan.
+# Usage: scripts/test.sh [--no-sanitize]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+jobs=$(nproc)
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAKD_WERROR=ON >/dev/null
+cmake --build build --parallel "$jobs"
+ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900
+
+if [ "${1:-}" != "--no-sanitize" ]; then
+  # Sanitized build: optimised enough to keep the suite fast, with frame pointers for readable reports.
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAKD_SANITIZE=ON -DAAKD_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-asan --parallel "$jobs"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure --parallel "$jobs" --timeout 1800 -L unit
+fi

@@ -1,0 +1,24 @@
+# aakd_test(NAME SOURCES a.cpp b.cpp LIBS aakd_models ... [LABELS unit|e2e|oracle])
+# One GoogleTest executable per call, registered with ctest through gtest_discover_tests.
+include(GoogleTest)
+function(aakd_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE AAKD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             AAKD_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# MuJoCo is a test-only oracle for the dynamics.
+find_package(mujoco 2.2 QUIET)
+
+file(GLOB AAKD_TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(area ${AAKD_TEST_AREAS})
+  if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,5 @@
+file(GLOB_RECURSE AAKD_VALIDATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(AAKD_VALIDATE_SOURCES)
+  add_library(aakd_validate ${AAKD_VALIDATE_SOURCES})
+  target_link_libraries(aakd_validate PUBLIC aakd_models aakd_trajectories)
+endif()
