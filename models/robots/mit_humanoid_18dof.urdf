@@ -503,7 +503,7 @@ SOFTWARE, EVEN IF ADVISED OF THE POSSIBILITY OF SUCH DAMAGE.
     <parent link="right_shoulder"/>
     <child link="right_shoulder_2"/>
     <axis xyz="-1 0 0"/>
-    <limit lower="-0.25" upper="3" effort="33.6" velocity="55"/>
+    <limit lower="-0.15" upper="3" effort="33.6" velocity="55"/>
   </joint>
   <link name="right_upper_arm">
     <inertial>
@@ -622,7 +622,7 @@ SOFTWARE, EVEN IF ADVISED OF THE POSSIBILITY OF SUCH DAMAGE.
     <parent link="left_shoulder"/>
     <child link="left_shoulder_2"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.25" upper="3" effort="33.6" velocity="55"/>
+    <limit lower="-0.15" upper="3" effort="33.6" velocity="55"/>
   </joint>
   <link name="left_upper_arm">
     <inertial>
