@@ -3,6 +3,17 @@
 include(GoogleTest)
 function(aakd_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  # While several people work in one tree, a test whose file is not written yet must not break everyone's
+  # configure; in CI (CI=true) a missing file is an error.
+  foreach(src ${T_SOURCES})
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src} AND NOT IS_ABSOLUTE ${src})
+      if(DEFINED ENV{CI})
+        message(FATAL_ERROR "test ${name}: missing source ${src}")
+      endif()
+      message(WARNING "skipping test ${name}: missing source ${src}")
+      return()
+    endif()
+  endforeach()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE AAKD_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
