@@ -1,5 +1,5 @@
 file(GLOB_RECURSE AAKD_TRAJECTORIES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 if(AAKD_TRAJECTORIES_SOURCES)
   add_library(aakd_trajectories ${AAKD_TRAJECTORIES_SOURCES})
-  target_link_libraries(aakd_trajectories PUBLIC aakd_models)
+  target_link_libraries(aakd_trajectories PUBLIC aakd_models PRIVATE nlohmann_json::nlohmann_json)
 endif()
