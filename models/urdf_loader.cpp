@@ -118,7 +118,7 @@ struct Builder {
       ContactPoint c;
       c.name = link.name;
       c.body = body;
-      c.p_B = link_X_body.inverse().r;  // link origin in body coordinates
+      c.p_B = link_X_body.r;  // link origin in body coordinates
       c.role = ends_with(link.name, "_contact") ? ContactRole::Collision : ContactRole::Foot;
       if (c.role == ContactRole::Foot) c.foot = attached_to;
       model.contacts.push_back(c);
