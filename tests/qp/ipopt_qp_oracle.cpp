@@ -3,6 +3,8 @@
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 namespace aakd::test {
 namespace {
@@ -21,12 +23,21 @@ Number finite_or_ipopt_infinity(double v) {
 /// min ½xᵀHx + gᵀx s.t. [A_eq; C] x ∈ [[b_eq; l], [b_eq; u]], dense derivatives.
 class QpTnlp : public Ipopt::TNLP {
  public:
-  QpTnlp(const DenseQp& qp, IpoptQpResult& out) : qp_(qp), out_(out) {}
+  QpTnlp(const DenseQp& qp, IpoptQpResult& out) : qp_(qp), out_(out) {
+    // Constraint Jacobian pattern: the structural non-zeros only (MPC friction rows have 2 of 180).
+    for (Eigen::Index i = 0; i < qp.A_eq.rows() + qp.C.rows(); ++i) {
+      for (Eigen::Index j = 0; j < qp.H.cols(); ++j) {
+        if (constraint_entry(i, j) != 0.0) {
+          jacobian_entries_.emplace_back(static_cast<Index>(i), static_cast<Index>(j));
+        }
+      }
+    }
+  }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_hess, IndexStyleEnum& style) override {
     n = static_cast<Index>(qp_.H.rows());
     m = static_cast<Index>(qp_.A_eq.rows() + qp_.C.rows());
-    nnz_jac = n * m;
+    nnz_jac = static_cast<Index>(jacobian_entries_.size());
     nnz_hess = n * (n + 1) / 2;
     style = C_STYLE;
     return true;
@@ -64,16 +75,14 @@ class QpTnlp : public Ipopt::TNLP {
     gv.tail(qp_.C.rows()) = qp_.C * xv;
     return true;
   }
-  bool eval_jac_g(Index n, const Number*, bool, Index m, Index, Index* rows, Index* cols, Number* values) override {
-    Index k = 0;
-    for (Index i = 0; i < m; ++i) {
-      for (Index j = 0; j < n; ++j, ++k) {
-        if (values == nullptr) {
-          rows[k] = i;
-          cols[k] = j;
-        } else {
-          values[k] = i < qp_.A_eq.rows() ? qp_.A_eq(i, j) : qp_.C(i - qp_.A_eq.rows(), j);
-        }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+    for (std::size_t k = 0; k < jacobian_entries_.size(); ++k) {
+      const auto [i, j] = jacobian_entries_[k];
+      if (values == nullptr) {
+        rows[k] = i;
+        cols[k] = j;
+      } else {
+        values[k] = constraint_entry(i, j);
       }
     }
     return true;
@@ -103,8 +112,13 @@ class QpTnlp : public Ipopt::TNLP {
   }
 
  private:
+  [[nodiscard]] double constraint_entry(Eigen::Index i, Eigen::Index j) const {
+    return i < qp_.A_eq.rows() ? qp_.A_eq(i, j) : qp_.C(i - qp_.A_eq.rows(), j);
+  }
+
   const DenseQp& qp_;
   IpoptQpResult& out_;
+  std::vector<std::pair<Index, Index>> jacobian_entries_;
 };
 
 }  // namespace
