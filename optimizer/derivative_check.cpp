@@ -5,6 +5,8 @@
 #include <functional>
 #include <random>
 
+#include "optimizer/nlp_detail.hpp"
+
 namespace aakd {
 namespace {
 
@@ -167,8 +169,8 @@ std::string DerivativeReport::summary() const {
                      std::to_string(entries_checked) + " entries checked, " + std::to_string(failures) +
                      " above tolerance (" + std::to_string(undeclared_nonzeros) + " outside the declared pattern)";
   if (entries_checked > 0)
-    text += "; worst at " + worst_where + ": analytic " + std::to_string(worst.analytic) + ", numeric " +
-            std::to_string(worst.numeric) + " (" + std::to_string(worst.error_ratio) + " x tolerance" +
+    text += "; worst at " + worst_where + ": analytic " + nlp_detail::number(worst.analytic) + ", numeric " +
+            nlp_detail::number(worst.numeric) + " (" + nlp_detail::number(worst.error_ratio) + " x tolerance" +
             (worst.declared ? "" : ", not declared") + ")";
   return text;
 }

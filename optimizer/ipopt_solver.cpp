@@ -11,7 +11,7 @@
 #include <mutex>
 #include <optional>
 
-#include "optimizer/nlp_demand.hpp"
+#include "optimizer/nlp_detail.hpp"
 
 namespace aakd {
 namespace {
@@ -255,12 +255,12 @@ const Eigen::VectorXd& SolveResult::variable_values(std::string_view name) const
 
 std::string SolveResult::summary() const {
   std::string text = std::string(to_string(status)) + " (Ipopt " + ipopt_status + ": " + message + ") after " +
-                     std::to_string(iterations) + " iterations, " + std::to_string(wall_time_s) +
-                     " s, objective " + std::to_string(objective);
+                     std::to_string(iterations) + " iterations, " + nlp_detail::number(wall_time_s) +
+                     " s, objective " + nlp_detail::number(objective);
   if (!worst.constraint_set.empty()) {
     text += "; worst constraint '" + worst.constraint_set + "' row " + std::to_string(worst.row);
     if (worst.knot != kNoKnot) text += " (knot " + std::to_string(worst.knot) + ")";
-    text += " violated by " + std::to_string(worst.violation);
+    text += " violated by " + nlp_detail::number(worst.violation);
   }
   return text;
 }
@@ -290,7 +290,7 @@ SolveResult solve_with_ipopt(Problem& problem, const IpoptOptions& options, cons
   result.message = text.message;
   if (code == Ipopt::User_Requested_Stop && tnlp->time_limit_hit()) {
     result.status = SolveStatus::kTimeLimit;
-    result.message = "Wall-time limit of " + std::to_string(options.max_wall_time_s) + " s exceeded.";
+    result.message = "Wall-time limit of " + nlp_detail::number(options.max_wall_time_s) + " s exceeded.";
   }
   // Statistics() is null when Ipopt failed before iterating (build-notes.md); fall back to our own count.
   const Ipopt::SmartPtr<Ipopt::SolveStatistics> statistics = app->Statistics();

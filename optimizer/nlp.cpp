@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "optimizer/nlp_demand.hpp"
+#include "optimizer/nlp_detail.hpp"
 
 namespace aakd {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "optimizer/nlp_demand.hpp"
+#include "optimizer/nlp_detail.hpp"
 
 namespace aakd {
 
@@ -21,8 +21,8 @@ VariableId Problem::add_variables(VariableSet set) {
   for (Eigen::Index i = 0; i < size; ++i) {
     demand(set.lower[i] <= set.upper[i] && std::isfinite(set.initial[i]), [&] {
       return "variable set '" + set.name + "'[" + std::to_string(i) + "]: needs lower <= upper and a finite "
-             "initial value, got [" + std::to_string(set.lower[i]) + ", " + std::to_string(set.upper[i]) +
-             "], initial " + std::to_string(set.initial[i]);
+             "initial value, got [" + nlp_detail::number(set.lower[i]) + ", " + nlp_detail::number(set.upper[i]) +
+             "], initial " + nlp_detail::number(set.initial[i]);
     });
   }
   const VariableId id{static_cast<int>(variable_sets_.size()), static_cast<int>(size)};
