@@ -7,6 +7,7 @@
 #include "optimizer/qp_dense.hpp"
 #include "tests/qp/ipopt_qp_oracle.hpp"
 #include "tests/qp/qp_checks.hpp"
+#include "tests/qp/wbic_shaped_qp.hpp"
 
 namespace aakd {
 namespace {
@@ -305,33 +306,15 @@ TEST(DenseQp, WrongDimensionsThrowNamingTheField) {
   }
 }
 
-TEST(DenseQp, WbicShapedProblemAgreesWithIpopt) {
-  // Cheetah-style WBIC QP: z = [δ_fb (6); δ_f (12)], G = diag(0.1·1₆, 1₁₂), 6 floating-base dynamics rows
-  // [A_fb | −J_cᵀ] z = b, and U (f_des + δ_f) ≥ 0 with the 6-row pyramid per contact (μ = 0.4, fz ≤ 1500 N).
-  constexpr double kMu = 0.4;
-  constexpr double kFzMax_N = 1500.0;
-  std::mt19937 rng(17);
-  std::normal_distribution<double> normal;
-  DenseQp qp(18, 6, 24);
-  qp.H.diagonal() << Eigen::VectorXd::Constant(6, 0.1), Eigen::VectorXd::Constant(12, 1.0);
-  Eigen::MatrixXd A_fb(6, 6), Jt(6, 12);
-  for (Eigen::Index i = 0; i < 36; ++i) A_fb.data()[i] = normal(rng);
-  A_fb = A_fb * A_fb.transpose() + 6.0 * Eigen::MatrixXd::Identity(6, 6);
-  for (Eigen::Index i = 0; i < 72; ++i) Jt.data()[i] = normal(rng);
-  qp.A_eq << A_fb, -Jt;
-  for (int i = 0; i < 6; ++i) qp.b_eq(i) = 50.0 * normal(rng);
-  Eigen::VectorXd f_des(12);
-  for (int c = 0; c < 4; ++c) f_des.segment<3>(3 * c) << 10.0 * normal(rng), 10.0 * normal(rng), 40.0;
-  for (int c = 0; c < 4; ++c) {
-    Eigen::Matrix<double, 6, 3> U;
-    U << 0, 0, 1, 1, 0, kMu, -1, 0, kMu, 0, 1, kMu, 0, -1, kMu, 0, 0, -1;
-    Eigen::Matrix<double, 6, 1> lower;
-    lower << 0, 0, 0, 0, 0, -kFzMax_N;
-    qp.C.block<6, 3>(6 * c, 6 + 3 * c) = U;
-    qp.l.segment<6>(6 * c) = lower - U * f_des.segment<3>(3 * c);
-  }
+TEST(DenseQp, WbicShapedProblemsAgreeWithIpopt) {
   DenseQpSolver solver(18, 6, 24);
-  expect_matches_ipopt(qp, solver.solve(qp.view()));
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    for (const double spread_N : {10.0, 60.0}) {  // MPC forces inside / far outside the pyramids
+      SCOPED_TRACE(testing::Message() << "seed=" << seed << " spread=" << spread_N);
+      const DenseQp qp = test::wbic_shaped_qp(seed, spread_N);
+      expect_matches_ipopt(qp, solver.solve(qp.view()));
+    }
+  }
 }
 
 }  // namespace
