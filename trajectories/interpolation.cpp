@@ -94,12 +94,12 @@ void sample_at(const Trajectory& traj, double t, TrajectorySample& out) {
   out.q.resize(traj.q.cols());
   const Eigen::Quaterniond quat0 = base_quaternion_at(traj.q, k), quat1 = base_quaternion_at(traj.q, k + 1);
   if (traj.v.rows() > 0) {
-    SampleMatrix pdot_W(2, 3);  // ṗ_W = R_WB v_B at both ends
-    pdot_W.row(0) = (quat0 * Eigen::Vector3d(traj.v.row(k).segment<3>(3).transpose())).transpose();
-    pdot_W.row(1) = (quat1 * Eigen::Vector3d(traj.v.row(k + 1).segment<3>(3).transpose())).transpose();
+    // ṗ_W = R_WB v_B at both ends.
+    const Eigen::Vector3d pdot0_W = quat0 * Eigen::Vector3d(traj.v.row(k).segment<3>(3).transpose());
+    const Eigen::Vector3d pdot1_W = quat1 * Eigen::Vector3d(traj.v.row(k + 1).segment<3>(3).transpose());
     const Hermite b(s, dt);
-    out.q.head<3>() = b.h00 * traj.q.row(k).head<3>().transpose() + b.h10 * pdot_W.row(0).transpose() +
-                      b.h01 * traj.q.row(k + 1).head<3>().transpose() + b.h11 * pdot_W.row(1).transpose();
+    out.q.head<3>() = b.h00 * traj.q.row(k).head<3>().transpose() + b.h10 * pdot0_W +
+                      b.h01 * traj.q.row(k + 1).head<3>().transpose() + b.h11 * pdot1_W;
     hermite(traj.q, 7, n, traj.v, 6, k, s, dt, out.q.tail(n));
   } else {
     out.q.head<3>() = (1 - s) * traj.q.row(k).head<3>().transpose() + s * traj.q.row(k + 1).head<3>().transpose();

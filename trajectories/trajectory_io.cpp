@@ -22,7 +22,7 @@ namespace aakd {
 
 using trajectory_detail::Block;
 using trajectory_detail::Column;
-using Json = nlohmann::json;
+using Json = nlohmann::ordered_json;  // keys in the order written: format and version first
 
 namespace {
 
@@ -579,11 +579,17 @@ TrajectoryLogWriter::TrajectoryLogWriter(const std::filesystem::path& csv_path, 
                                            : std::string("cannot create: ") + std::strerror(errno)));
   }
   columns_ = trajectory_detail::columns_for(row_.metadata, channels);
-  write_file_atomically(metadata_path(csv_path),
-                        sidecar_text(row_.metadata, columns_, csv_path.filename().string(), SidecarState{false, 0, 0}));
-  line_.reserve(columns_.size() * kBytesPerCell);
-  append_header(line_, columns_);
-  write_all(line_);
+  try {
+    write_file_atomically(metadata_path(csv_path), sidecar_text(row_.metadata, columns_, csv_path.filename().string(),
+                                                                SidecarState{false, 0, 0}));
+    line_.reserve(columns_.size() * kBytesPerCell);
+    append_header(line_, columns_);
+    write_all(line_);
+  } catch (...) {  // the destructor does not run for a failed constructor: leave no empty log behind
+    ::close(fd_);
+    ::unlink(csv_path.c_str());
+    throw;
+  }
 }
 
 TrajectoryLogWriter::~TrajectoryLogWriter() {
