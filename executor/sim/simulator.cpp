@@ -1,0 +1,310 @@
+#include "executor/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "models/error.hpp"
+
+namespace aakd {
+
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+/// Largest speed (rad/s) at which a stop pushes a joint back out of its limit.
+constexpr double kMaxStopCorrectionSpeed_radps = 2.0;
+
+/// Target normal velocity of a contact or stop row with signed gap `gap` (> 0: apart, < 0: penetrating).
+/// Apart: the gap may close within the step but not more (speculative contact, no tunnelling at any speed).
+/// Penetrating beyond the slop: a separating bias removes `rate` of the excess per step, capped at `max_speed`.
+double gap_target_velocity(double gap, double dt, double slop, double rate, double max_speed) {
+  if (gap >= 0) return -gap / dt;
+  const double excess = -gap - slop;
+  return excess > 0 ? std::min(rate * excess / dt, max_speed) : 0.0;
+}
+
+}  // namespace
+
+Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig config)
+    : model_(model),
+      config_(std::move(config)),
+      actuators_(actuators, EnvelopeOptions{.friction = false}),
+      data_(model) {
+  AAKD_DEMAND(config_.time_step_s > 0, "time step must be > 0");
+  const int n = model_.n_joints;
+  coulomb_Nm_ = VecXd::Zero(n);
+  viscous_Nms_ = VecXd::Zero(n);
+  for (int j = 0; j < n; ++j) {
+    const std::string& name = model_.joint_names[j];
+    const auto it = std::find_if(actuators.joints.begin(), actuators.joints.end(),
+                                 [&](const JointActuator& a) { return a.joint == name; });
+    if (it == actuators.joints.end()) {
+      throw InputError(actuators.source.string() + ": no actuator for joint '" + name + "' of robot " + model_.name);
+    }
+    const size_t index = actuators_.index_of(name);
+    actuator_index_.push_back(index);
+    // Module-output friction seen through the belt: torque × belt, speed ÷ belt.
+    const double belt = actuators_.belt_ratio(index);
+    const FrictionParams& f = actuators_.module(index).friction;
+    coulomb_Nm_[j] = belt * f.coulomb_Nm;
+    viscous_Nms_[j] = belt * belt * f.viscous_Nms;
+  }
+  for (int c = 0; c < static_cast<int>(model_.contacts.size()); ++c) {
+    if (model_.contacts[c].role == ContactRole::Foot || config_.contact.collision_points) contact_points_.push_back(c);
+  }
+  const int nc = static_cast<int>(model_.contacts.size());
+  zero_nv_ = VecXd::Zero(model_.nv);
+  tau_ = VecXd::Zero(model_.nv);
+  v_free_ = VecXd::Zero(model_.nv);
+  v_next_ = VecXd::Zero(model_.nv);
+  J_point_ = Mat3X<double>::Zero(3, model_.nv);
+  warm_contact_.assign(nc, Vec3d::Zero());
+  warm_friction_ = VecXd::Zero(n);
+  warm_lower_ = VecXd::Zero(n);
+  warm_upper_ = VecXd::Zero(n);
+  qd_actuator_.assign(actuators_.size(), 0.0);
+  tau_actuator_order_.assign(actuators_.size(), 0.0);
+  report_.tau_request = report_.tau_min = report_.tau_max = report_.tau_motor = VecXd::Zero(n);
+  report_.tau_friction = report_.tau_actuator = report_.tau_stop = VecXd::Zero(n);
+  report_.vdot = VecXd::Zero(model_.nv);
+  report_.contact_p_W.assign(nc, Vec3d::Zero());
+  report_.contact_f_W.assign(nc, Vec3d::Zero());
+  report_.contact_normal_force_N.assign(nc, 0.0);
+  report_.contact_distance_m.assign(nc, kInfinity);
+  reset(neutral_configuration(model_), VecXd::Zero(model_.nv));
+}
+
+void Simulator::reset(const VecXd& q, const VecXd& v, double time_s) {
+  AAKD_DEMAND(q.size() == model_.nq && v.size() == model_.nv, "reset: state has the wrong dimension");
+  q_ = q;
+  normalize_configuration(model_, q_);
+  v_ = v;
+  time_ = time_s;
+  bus_voltage_ = actuators_.battery().open_circuit_voltage_V;
+  for (Vec3d& w : warm_contact_) w.setZero();
+  warm_friction_.setZero();
+  warm_lower_.setZero();
+  warm_upper_.setZero();
+}
+
+void Simulator::apply_actuators(std::span<const JointCommand> commands) {
+  const int n = model_.n_joints;
+  AAKD_DEMAND(static_cast<int>(commands.size()) == n, "step: expected one command per joint");
+  const ActuatorSettings& settings = config_.actuators;
+  tau_.setZero();
+  for (int j = 0; j < n; ++j) {
+    const double q = q_[Model::q_index(j)];
+    const double qd = v_[Model::v_index(j)];
+    const double request = driver_torque(commands[j], q, qd);
+    double lo = -kInfinity, hi = kInfinity;
+    if (settings.torque_speed_limits) {
+      const TorqueInterval limits = actuators_.torque_limits(actuator_index_[j], qd, bus_voltage_);
+      lo = limits.min;
+      hi = limits.max;
+    }
+    const double motor = std::clamp(request, lo, hi);
+    const double viscous = settings.joint_friction ? -viscous_Nms_[j] * qd : 0.0;
+    report_.tau_request[j] = request;
+    report_.tau_min[j] = lo;
+    report_.tau_max[j] = hi;
+    report_.tau_motor[j] = motor;
+    report_.tau_friction[j] = viscous;  // the Coulomb part is added from the solver's impulse
+    tau_[Model::v_index(j)] = motor + viscous;
+  }
+}
+
+void Simulator::build_constraints() {
+  const double dt = config_.time_step_s;
+  const ContactSettings& cs = config_.contact;
+  const ActuatorSettings& as = config_.actuators;
+  const int n = model_.n_joints;
+  const double gravity_step = model_.gravity.norm() * dt * dt;  // how far gravity alone moves a point in a step
+
+  // Contacts: every checked point whose gap could close within this step.
+  row_contact_.clear();
+  row_frame_.clear();
+  report_.max_penetration_m = 0;
+  for (int c : contact_points_) {
+    const ContactPoint& point = model_.contacts[c];
+    const Vec3d p_W = point_position(data_, point.body, point.p_B);
+    const TerrainDistance d = config_.terrain.signed_distance(p_W);
+    report_.contact_p_W[c] = p_W;
+    report_.contact_distance_m[c] = d.distance;
+    report_.contact_f_W[c].setZero();
+    report_.contact_normal_force_N[c] = 0;
+    report_.max_penetration_m = std::max(report_.max_penetration_m, -d.distance);
+    const double approach = -d.normal_W.dot(point_velocity(data_, point.body, point.p_B));
+    if (d.distance > cs.activation_margin_m + dt * std::max(0.0, approach) + gravity_step) {
+      warm_contact_[c].setZero();
+      continue;
+    }
+    Mat3d frame;
+    Vec3d t1, t2;
+    tangent_basis(d.normal_W, t1, t2);
+    frame << d.normal_W, t1, t2;
+    row_contact_.push_back(c);
+    row_frame_.push_back(frame);
+  }
+  // Joint rows: stops near a limit, Coulomb friction on every joint.
+  row_joint_.clear();
+  for (int j = 0; j < n && as.position_limits; ++j) {
+    const double q = q_[Model::q_index(j)];
+    const double qd = v_[Model::v_index(j)];
+    const JointLimits& limit = model_.limits[j];
+    if (q - limit.lower < as.stop_margin_rad + dt * std::max(0.0, -qd)) {
+      row_joint_.emplace_back(j, JointRow::LowerStop);
+    } else {
+      warm_lower_[j] = 0;
+    }
+    if (limit.upper - q < as.stop_margin_rad + dt * std::max(0.0, qd)) {
+      row_joint_.emplace_back(j, JointRow::UpperStop);
+    } else {
+      warm_upper_[j] = 0;
+    }
+  }
+  for (int j = 0; j < n && as.joint_friction; ++j) {
+    if (coulomb_Nm_[j] > 0) row_joint_.emplace_back(j, JointRow::Friction);
+  }
+
+  const int nc = static_cast<int>(row_contact_.size());
+  const int ns = static_cast<int>(row_joint_.size());
+  problem_.resize(nc, ns);
+  const int m = problem_.rows();
+  if (J_.rows() != m) {
+    J_.resize(m, model_.nv);
+    target_.resize(m);
+    lambda_.resize(m);
+  }
+  for (int k = 0; k < nc; ++k) {
+    const int c = row_contact_[k];
+    const ContactPoint& point = model_.contacts[c];
+    point_jacobian(model_, data_, point.body, point.p_B, J_point_);
+    J_.middleRows<3>(3 * k).noalias() = row_frame_[k].transpose() * J_point_;
+    const double gap = report_.contact_distance_m[c];
+    double target = gap_target_velocity(gap, dt, cs.slop_m, cs.correction_rate, cs.max_correction_speed_mps);
+    const double approach = -row_frame_[k].col(0).dot(point_velocity(data_, point.body, point.p_B));
+    if (cs.restitution > 0 && approach > cs.restitution_threshold_mps && gap <= 0) {
+      target = std::max(target, cs.restitution * approach);
+    }
+    target_.segment<3>(3 * k) << target, 0, 0;
+    problem_.mu[k] = config_.terrain.friction;
+    lambda_.segment<3>(3 * k) = warm_contact_[c];
+  }
+  for (int s = 0; s < ns; ++s) {
+    const auto [j, kind] = row_joint_[s];
+    const int r = 3 * nc + s;
+    J_.row(r).setZero();
+    const double q = q_[Model::q_index(j)];
+    const JointLimits& limit = model_.limits[j];
+    switch (kind) {
+      case JointRow::Friction:
+        J_(r, Model::v_index(j)) = 1;
+        target_[r] = 0;
+        problem_.lo[s] = -coulomb_Nm_[j] * dt;
+        problem_.hi[s] = coulomb_Nm_[j] * dt;
+        lambda_[r] = warm_friction_[j];
+        break;
+      case JointRow::LowerStop:
+        J_(r, Model::v_index(j)) = 1;
+        target_[r] = gap_target_velocity(q - limit.lower, dt, 0, cs.correction_rate, kMaxStopCorrectionSpeed_radps);
+        problem_.lo[s] = 0;
+        problem_.hi[s] = kInfinity;
+        lambda_[r] = warm_lower_[j];
+        break;
+      case JointRow::UpperStop:
+        J_(r, Model::v_index(j)) = -1;
+        target_[r] = gap_target_velocity(limit.upper - q, dt, 0, cs.correction_rate, kMaxStopCorrectionSpeed_radps);
+        problem_.lo[s] = 0;
+        problem_.hi[s] = kInfinity;
+        lambda_[r] = warm_upper_[j];
+        break;
+    }
+  }
+  report_.active_contacts = nc;
+  report_.constraint_rows = m;
+}
+
+void Simulator::step(std::span<const JointCommand> commands) {
+  const double dt = config_.time_step_s;
+  apply_actuators(commands);
+
+  // Dynamics: M and its factor, then C v + g (rnea with q̈ = 0 also leaves the kinematics at (q, v) in data_).
+  crba(model_, data_, q_);
+  llt_.compute(data_.M);
+  AAKD_DEMAND(llt_.info() == Eigen::Success, "mass matrix is not positive definite");
+  rnea(model_, data_, q_, v_, zero_nv_);
+  v_free_ = v_ + dt * llt_.solve(tau_ - data_.tau);
+
+  build_constraints();
+  const int m = problem_.rows();
+  v_next_ = v_free_;
+  if (m > 0) {
+    // G = J M⁻¹ Jᵀ = (L⁻¹Jᵀ)ᵀ (L⁻¹Jᵀ): one triangular solve with m right-hand sides and a symmetric product.
+    L_inv_Jt_ = llt_.matrixL().solve(J_.transpose());
+    problem_.G.noalias() = L_inv_Jt_.transpose() * L_inv_Jt_;
+    problem_.b.noalias() = J_ * v_free_;
+    problem_.b -= target_;
+    report_.solver = solve_pgs(problem_, PgsSettings{config_.contact.max_iterations, config_.contact.tolerance_Ns},
+                               lambda_);
+    v_next_ += llt_.solve(J_.transpose() * lambda_);
+  } else {
+    report_.solver = PgsResult{0, 0, true};
+  }
+
+  // Forces for the report, warm starts for the next step.
+  const int nc = problem_.n_contacts;
+  for (int k = 0; k < nc; ++k) {
+    const int c = row_contact_[k];
+    const Vec3d impulse = lambda_.segment<3>(3 * k);
+    warm_contact_[c] = impulse;
+    report_.contact_f_W[c] = row_frame_[k] * impulse / dt;
+    report_.contact_normal_force_N[c] = impulse[0] / dt;
+  }
+  report_.tau_stop.setZero();
+  for (int s = 0; s < problem_.n_scalar; ++s) {
+    const auto [j, kind] = row_joint_[s];
+    const double impulse = lambda_[3 * nc + s];
+    switch (kind) {
+      case JointRow::Friction:
+        warm_friction_[j] = impulse;
+        report_.tau_friction[j] += impulse / dt;
+        break;
+      case JointRow::LowerStop:
+        warm_lower_[j] = impulse;
+        report_.tau_stop[j] += impulse / dt;
+        break;
+      case JointRow::UpperStop:
+        warm_upper_[j] = impulse;
+        report_.tau_stop[j] -= impulse / dt;
+        break;
+    }
+  }
+  report_.tau_actuator = report_.tau_motor + report_.tau_friction;
+  report_.vdot = (v_next_ - v_) / dt;
+  report_.bus_voltage_V = bus_voltage_;
+
+  q_ = integrate<double>(model_, q_, v_next_ * dt);
+  normalize_configuration(model_, q_);
+  v_ = v_next_;
+  time_ += dt;
+  update_battery();
+}
+
+void Simulator::update_battery() {
+  for (int j = 0; j < model_.n_joints; ++j) {
+    qd_actuator_[actuator_index_[j]] = v_[Model::v_index(j)];
+    tau_actuator_order_[actuator_index_[j]] = report_.tau_motor[j];
+  }
+  const ActuatorSettings& as = config_.actuators;
+  report_.bus_power_W = bus_power(qd_actuator_, tau_actuator_order_, as.motor_efficiency, as.regen);
+  const BusVoltage bus = aakd::bus_voltage(actuators_.battery(), report_.bus_power_W);
+  report_.bus_state = bus.state;
+  bus_voltage_ = as.battery_droop ? bus.voltage_V : actuators_.battery().open_circuit_voltage_V;
+}
+
+double Simulator::kinetic_energy() {
+  crba(model_, data_, q_);
+  return 0.5 * v_.dot(data_.M * v_);
+}
+
+}  // namespace aakd
