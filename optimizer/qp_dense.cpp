@@ -239,9 +239,9 @@ QpStatus DenseQpSolver::dual_active_set(const DenseQpView& qp, const Eigen::Vect
   redundant_.head(m_eq).setZero();
 
   auto dependent = [&] { return d_.segment(q_, n - q_).norm() <= settings_.dependency_tolerance * d_.head(n).norm(); };
-  auto tolerance = [&](double row_norm, double bound) {
-    return settings_.primal_tolerance *
-           std::max({1.0, std::abs(bound), row_norm * x.lpNorm<Eigen::Infinity>()});
+  // Violation accepted for a row: relative to the size of the terms in it (see DenseQpSettings::primal_tolerance).
+  auto tolerance = [&](double row_norm, double bound, double x_inf) {
+    return settings_.primal_tolerance * std::max({1.0, std::abs(bound), row_norm * x_inf});
   };
 
   // Equalities first: each is added with a full step (its multiplier has no sign).
@@ -252,7 +252,7 @@ QpStatus DenseQpSolver::dual_active_set(const DenseQpView& qp, const Eigen::Vect
     step_directions();
     const double residual = normal_.head(n).dot(x) - qp.b_eq(i);
     if (dependent()) {
-      if (std::abs(residual) <= tolerance(normal_.head(n).norm(), qp.b_eq(i))) {
+      if (std::abs(residual) <= tolerance(normal_.head(n).norm(), qp.b_eq(i), x.lpNorm<Eigen::Infinity>())) {
         redundant_(i) = 1;
         continue;
       }
@@ -268,6 +268,7 @@ QpStatus DenseQpSolver::dual_active_set(const DenseQpView& qp, const Eigen::Vect
   // Inequalities: add the most violated one (guessed rows first), with dual steps dropping blocking constraints.
   while (m_in > 0) {
     slack_.head(m_in).noalias() = qp.C * x;
+    const double x_inf = x.lpNorm<Eigen::Infinity>();
     int best_row = -1;
     RowKind best_kind = RowKind::Lower;
     double best_score = 0.0;
@@ -277,10 +278,10 @@ QpStatus DenseQpSolver::dual_active_set(const DenseQpView& qp, const Eigen::Vect
       const double s = slack_(i);
       RowKind kind;
       double violation;
-      if (qp.l(i) - s > tolerance(row_norm_(i), qp.l(i))) {
+      if (qp.l(i) - s > tolerance(row_norm_(i), qp.l(i), x_inf)) {
         kind = RowKind::Lower;
         violation = qp.l(i) - s;
-      } else if (s - qp.u(i) > tolerance(row_norm_(i), qp.u(i))) {
+      } else if (s - qp.u(i) > tolerance(row_norm_(i), qp.u(i), x_inf)) {
         kind = RowKind::Upper;
         violation = s - qp.u(i);
       } else {
