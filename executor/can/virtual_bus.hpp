@@ -28,7 +28,7 @@ struct CanFaultPlan {
   double garbage_rate = 0;  ///< probability that a random frame (random id, DLC and data) follows a frame
   std::chrono::microseconds delay{0};       ///< every frame arrives this much later
   bool silent = false;                      ///< nothing arrives: a node that stopped answering
-  std::function<bool(const CanFrame&)> drop_if;  ///< drops the frames it returns true for (e.g. one motor's replies)
+  std::function<bool(const CanFrame&)> drop_if{};  ///< drops the frames it returns true for (e.g. one motor's replies)
   std::uint64_t seed = 1;                   ///< seeds this endpoint's fault generator
 };
 

@@ -206,6 +206,7 @@ TEST(PythonCanInterop, PythonExecutorTalksToOurEmulatedAdapter) {
   constexpr int kCommands = 6;
   PythonChild py({"-c", kScript, "executor", pty.slave_path, std::to_string(kCommands)});
   ASSERT_TRUE(py.started());
+  ASSERT_TRUE(next_json(py).contains("ready")) << py.transcript();  // python-can sends without waiting for us
 
   const MotorProtocol spine = spine_protocol();
   const std::vector<MotorCommand> expected = {{1.0, -2.0, 20.0, 0.5, 3.0}, {0, 0, 0, 0, 0}, {15, 70, 600, 10, -20}};
