@@ -124,6 +124,11 @@ TEST_P(AgainstMujoco, CenterOfMassJacobianAndCentroidalMomentum) {
     EXPECT_LT(relative_error(data.J_com, mujoco_->com_jacobian(s.q)), kRelTol) << "state " << k;
     const Vec6d h_G = data.A_G * s.v;
     EXPECT_LT(relative_error(h_G, mujoco_->centroidal_momentum(s.q, s.v)), kRelTol) << "state " << k;
+    // The matrix itself, built from MuJoCo's mass matrix as the benchmark does.
+    Mat6X<double> A_G(6, model_.nv);
+    mujoco_->set_state(s.q, s.v);
+    mujoco_->centroidal_momentum_matrix(A_G);
+    EXPECT_LT(relative_error(data.A_G, A_G), kRelTol) << "state " << k;
   }
 }
 
