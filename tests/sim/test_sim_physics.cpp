@@ -149,12 +149,82 @@ TEST(Simulator, FreeFlightConservesEnergyAndMomentum) {
             << coarse.linear_momentum_relative << ", angular momentum " << coarse.angular_momentum_relative << "\n"
             << "free flight 1 s, dt 0.25 ms: energy " << fine.energy_relative << ", linear momentum "
             << fine.linear_momentum_relative << ", angular momentum " << fine.angular_momentum_relative << "\n";
-  // Bounds measured (docs/simulator.md) with margin ×2: semi-implicit Euler is first order, so the drift shrinks
-  // about 4× from 1 ms to 0.25 ms.
-  EXPECT_LT(coarse.energy_relative, 1.0);
-  EXPECT_LT(fine.energy_relative, 1.0);
-  EXPECT_LT(coarse.linear_momentum_relative, 1.0);
-  EXPECT_LT(coarse.angular_momentum_relative, 1.0);
+  // Measured (docs/simulator.md), 1 s of tumbling with joints at up to 3 rad/s: 1 ms gives energy 5.8e-3, linear
+  // momentum 3.2e-3, angular momentum 5.0e-3; 0.25 ms gives 1.4e-3, 7.8e-4, 1.3e-3. Bounds at about 1.7× that.
+  EXPECT_LT(coarse.energy_relative, 1e-2);
+  EXPECT_LT(coarse.linear_momentum_relative, 6e-3);
+  EXPECT_LT(coarse.angular_momentum_relative, 1e-2);
+  EXPECT_LT(fine.energy_relative, 2.5e-3);
+  EXPECT_LT(fine.linear_momentum_relative, 1.5e-3);
+  EXPECT_LT(fine.angular_momentum_relative, 2.5e-3);
+  // Semi-implicit Euler is first order: a 4× smaller step must shrink every drift by about 4× (at least 3×).
+  EXPECT_GT(coarse.energy_relative / fine.energy_relative, 3.0);
+  EXPECT_GT(coarse.angular_momentum_relative / fine.angular_momentum_relative, 3.0);
+}
+
+/// Every joint driven as hard as it goes (τ_ff far beyond any limit) in free flight, droop on or off.
+struct HardDrive {
+  std::vector<StepReport> reports;
+  VecXd final_v;
+};
+
+HardDrive drive_every_joint_hard(bool droop, double duration) {
+  const Model& model = humanoid();
+  SimConfig config;
+  config.terrain.ground_height = -1e3;
+  config.actuators.battery_droop = droop;
+  Simulator sim(model, humanoid_actuators(), config);
+  sim.reset(neutral_configuration(model), VecXd::Zero(model.nv));
+  std::vector<JointCommand> cmd(model.n_joints);
+  for (int j = 0; j < model.n_joints; ++j) {
+    // Towards the farther limit, so the joint accelerates through its whole range.
+    const JointLimits& lim = model.limits[j];
+    cmd[j].tau_ff = (lim.upper > -lim.lower ? 1 : -1) * 1e4;
+  }
+  HardDrive out;
+  const int steps = static_cast<int>(std::lround(duration / sim.time_step()));
+  for (int k = 0; k < steps; ++k) {
+    sim.step(cmd);
+    out.reports.push_back(sim.report());
+  }
+  out.final_v = sim.v();
+  return out;
+}
+
+TEST(Simulator, TorqueSpeedEnvelopeAndBatteryDroopLimitAHardDrivenJoint) {
+  const Model& model = humanoid();
+  const int knee = model.joint_index("right_knee");
+  ASSERT_GE(knee, 0);
+  const double duration = 0.04;
+  const HardDrive with_droop = drive_every_joint_hard(true, duration);
+  const HardDrive stiff_bus = drive_every_joint_hard(false, duration);
+  const JointActuatorModel envelope(humanoid_actuators(), EnvelopeOptions{.friction = false});
+  const size_t knee_actuator = envelope.index_of("right_knee");
+  const double v_open = humanoid_actuators().battery.open_circuit_voltage_V;
+  double min_voltage = v_open;
+  for (const StepReport& r : with_droop.reports) {
+    // The motor gives exactly the envelope's bound (the request is 10 kN·m).
+    EXPECT_LT(std::abs(r.tau_motor[knee]), std::abs(r.tau_request[knee]));
+    EXPECT_TRUE(r.tau_motor[knee] == r.tau_max[knee] || r.tau_motor[knee] == r.tau_min[knee]);
+    min_voltage = std::min(min_voltage, r.bus_voltage_V);
+  }
+  // Stall torque at the start, far less once the knee runs fast: the torque-speed curve bites.
+  const double stall = std::abs(with_droop.reports.front().tau_motor[knee]);
+  const double knee_speed = std::abs(with_droop.final_v[Model::v_index(knee)]);
+  // Torque in the driven direction (beyond the no-load speed of a sagging bus it even turns into braking).
+  const double drive_sign = with_droop.reports.front().tau_motor[knee] > 0 ? 1.0 : -1.0;
+  const double late = drive_sign * with_droop.reports.back().tau_motor[knee];
+  const TorqueInterval at_stall = envelope.torque_limits(knee_actuator, 0.0, v_open);
+  EXPECT_NEAR(stall, std::max(at_stall.max, -at_stall.min), 0.02 * stall);  // first step: q̇ ≈ 0, bus at 60 V
+  EXPECT_LT(late, 0.5 * stall) << "knee at " << knee_speed << " rad/s";
+  // Droop: 16 joints at full power pull the bus far below open circuit, which shrinks every envelope at speed,
+  // so the knee ends slower than with a stiff bus.
+  EXPECT_LT(min_voltage, 0.9 * v_open);
+  for (const StepReport& r : stiff_bus.reports) EXPECT_DOUBLE_EQ(r.bus_voltage_V, v_open);
+  EXPECT_LT(knee_speed, std::abs(stiff_bus.final_v[Model::v_index(knee)]) - 0.5);
+  std::cout << "hard drive 40 ms: knee stall " << stall << " N m, final " << late << " N m at " << knee_speed
+            << " rad/s (stiff bus: " << std::abs(stiff_bus.final_v[Model::v_index(knee)]) << " rad/s), min bus "
+            << min_voltage << " V\n";
 }
 
 VecXd humanoid_standing(double clearance) {

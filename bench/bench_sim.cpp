@@ -1,0 +1,201 @@
+// Simulator throughput on the shipped humanoid (models/robots/mit_humanoid.urdf, 16 joints, rotors on) at 1 kHz:
+// standing (joint PD holding the neutral pose, the 4 foot contacts loaded) and flying (no contact), with every
+// actuator effect on (envelope, droop, friction, stops). Beside it, MuJoCo 2.2.2's mj_step on the same URDF in the
+// same binary: flying with constraints off, standing on a plane with a sphere at each of our contact points,
+// elliptic friction cones, the same 1 ms step and the same PD law applied as qfrc_applied. Results in
+// docs/simulator.md. Counter "x_realtime" is simulated seconds per wall second.
+#include <benchmark/benchmark.h>
+
+#include <regex>
+
+#include "executor/sim/simulator.hpp"
+#include "models/dynamics.hpp"
+#include "models/io.hpp"
+#include "models/urdf_loader.hpp"
+
+#ifdef AAKD_BENCH_WITH_MUJOCO
+#include <mujoco/mujoco.h>
+#include <unistd.h>
+
+#include "tests/support/mujoco_model.hpp"
+#endif
+
+namespace aakd {
+namespace {
+
+constexpr double kTimeStep_s = 1e-3;
+constexpr double kHoldKp = 200;   ///< N·m/rad: the PD that holds the standing pose
+constexpr double kHoldKd = 4;     ///< N·m·s/rad
+constexpr int kSettleSteps = 1000;  ///< 1 s to land and settle before timing
+constexpr double kFootClearance_m = 0.002;
+constexpr double kFlightHeight_m = 100;
+
+const std::string& urdf_path() {
+  static const std::string path = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
+  return path;
+}
+
+struct Setup {
+  Model model = load_model(urdf_path());
+  ActuatorSet actuators = load_actuator_file(default_actuator_file(urdf_path()));
+  VecXd q_standing;
+  std::vector<JointCommand> hold;
+  Setup() {
+    Data<double> data(model);
+    q_standing = neutral_configuration(model);
+    forward_kinematics(model, data, q_standing);
+    double lowest = 1e9;
+    for (int c : model.foot_contacts()) {
+      lowest = std::min(lowest, point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
+    }
+    q_standing[2] = -lowest + kFootClearance_m;
+    hold.resize(model.n_joints);
+    for (int j = 0; j < model.n_joints; ++j) hold[j] = {0, q_standing[Model::q_index(j)], 0, kHoldKp, kHoldKd};
+  }
+};
+
+const Setup& setup() {
+  static const Setup s;
+  return s;
+}
+
+void report_rate(benchmark::State& state) {
+  state.SetItemsProcessed(state.iterations());
+  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(state.iterations()) * kTimeStep_s,
+                                                    benchmark::Counter::kIsRate);
+}
+
+void run_ours(benchmark::State& state, double height_offset) {
+  const Setup& s = setup();
+  SimConfig config;
+  config.time_step_s = kTimeStep_s;
+  Simulator sim(s.model, s.actuators, config);
+  VecXd q = s.q_standing;
+  q[2] += height_offset;
+  sim.reset(q, VecXd::Zero(s.model.nv));
+  for (int k = 0; k < kSettleSteps; ++k) sim.step(s.hold);
+  for (auto _ : state) {
+    sim.step(s.hold);
+    benchmark::DoNotOptimize(sim.q().data());
+  }
+  state.counters["active_contacts"] = sim.report().active_contacts;
+  state.counters["rows"] = sim.report().constraint_rows;
+  report_rate(state);
+}
+
+void BM_OursStanding(benchmark::State& state) { run_ours(state, 0); }
+void BM_OursFlying(benchmark::State& state) { run_ours(state, kFlightHeight_m); }
+BENCHMARK(BM_OursStanding);
+BENCHMARK(BM_OursFlying);
+
+#ifdef AAKD_BENCH_WITH_MUJOCO
+
+/// Adds a floor plane and a sphere at each of our contact points to the MJCF MuJoCo saved from the URDF.
+std::string with_floor_and_contact_spheres(std::string xml, const Model& model) {
+  const std::string floor =
+      "<geom name=\"floor\" type=\"plane\" size=\"0 0 1\" contype=\"1\" conaffinity=\"0\" friction=\"0.8 0 0\"/>";
+  xml.insert(xml.find('>', xml.find("<worldbody")) + 1, floor);
+  const std::string sphere = "<geom type=\"sphere\" size=\"0.005\" mass=\"0\" contype=\"0\" conaffinity=\"1\"/>";
+  for (const ContactPoint& c : model.contacts) {
+    const std::regex body("<body name=\"" + c.name + "\"([^>]*?)(/?)>");
+    std::smatch m;
+    if (!std::regex_search(xml, m, body)) continue;
+    const std::string replacement = "<body name=\"" + c.name + "\"" + m[1].str() + ">" + sphere +
+                                    (m[2].str() == "/" ? "</body>" : "");
+    xml.replace(m.position(0), m.length(0), replacement);
+  }
+  return xml;
+}
+
+struct MujocoSim {
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  std::vector<int> qpos, dof;
+  std::vector<double> q_hold;
+  ~MujocoSim() {
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+  }
+  void pd() {
+    for (std::size_t j = 0; j < qpos.size(); ++j) {
+      d->qfrc_applied[dof[j]] = kHoldKp * (q_hold[j] - d->qpos[qpos[j]]) - kHoldKd * d->qvel[dof[j]];
+    }
+  }
+};
+
+/// `contacts`: a floor and contact spheres, constraints on; otherwise the oracle's model (constraints off).
+void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
+  const Setup& s = setup();
+  const Model model = testing::without_rotors(s.model);
+  testing::MujocoModel base(model, urdf_path());
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/aakd_bench_sim_" +
+                          std::to_string(::getpid());
+  char message[1000] = "";
+  if (!mj_saveLastXML((dir + "_saved.xml").c_str(), base.mj_model(), message, sizeof message)) {
+    error = std::string("mj_saveLastXML: ") + message;
+    return;
+  }
+  std::string xml = read_text_file(dir + "_saved.xml");
+  std::filesystem::remove(dir + "_saved.xml");
+  if (contacts) xml = with_floor_and_contact_spheres(xml, s.model);
+  write_file_atomically(dir + ".xml", xml);
+  sim.m = mj_loadXML((dir + ".xml").c_str(), nullptr, message, sizeof message);
+  std::filesystem::remove(dir + ".xml");
+  if (!sim.m) {
+    error = std::string("mj_loadXML: ") + message;
+    return;
+  }
+  sim.m->opt.timestep = kTimeStep_s;
+  sim.m->opt.integrator = mjINT_EULER;
+  sim.m->opt.cone = mjCONE_ELLIPTIC;
+  sim.m->opt.disableflags = contacts ? 0 : (mjDSBL_CONSTRAINT | mjDSBL_PASSIVE);
+  sim.d = mj_makeData(sim.m);
+  const int free_joint = mj_name2id(sim.m, mjOBJ_JOINT, "aakd_floating_base");
+  const int base_q = free_joint >= 0 ? sim.m->jnt_qposadr[free_joint] : 0;
+  for (int i = 0; i < 7; ++i) sim.d->qpos[base_q + i] = s.q_standing[i];
+  for (int j = 0; j < s.model.n_joints; ++j) {
+    const int id = mj_name2id(sim.m, mjOBJ_JOINT, s.model.joint_names[j].c_str());
+    if (id < 0) {
+      error = "MuJoCo model has no joint " + s.model.joint_names[j];
+      return;
+    }
+    sim.qpos.push_back(sim.m->jnt_qposadr[id]);
+    sim.dof.push_back(sim.m->jnt_dofadr[id]);
+    sim.q_hold.push_back(s.q_standing[Model::q_index(j)]);
+    sim.d->qpos[sim.qpos.back()] = sim.q_hold.back();
+  }
+  if (!contacts) sim.d->qpos[base_q + 2] += kFlightHeight_m;
+}
+
+void run_mujoco(benchmark::State& state, bool contacts) {
+  MujocoSim sim;
+  std::string error;
+  load_mujoco(sim, contacts, error);
+  if (!error.empty()) {
+    state.SkipWithError(error.c_str());
+    return;
+  }
+  for (int k = 0; k < kSettleSteps; ++k) {
+    sim.pd();
+    mj_step(sim.m, sim.d);
+  }
+  for (auto _ : state) {
+    sim.pd();
+    mj_step(sim.m, sim.d);
+  }
+  state.counters["active_contacts"] = sim.d->ncon;
+  state.counters["base_z"] = sim.d->qpos[2];
+  report_rate(state);
+}
+
+void BM_MujocoStanding(benchmark::State& state) { run_mujoco(state, true); }
+void BM_MujocoFlying(benchmark::State& state) { run_mujoco(state, false); }
+BENCHMARK(BM_MujocoStanding);
+BENCHMARK(BM_MujocoFlying);
+
+#endif
+
+}  // namespace
+}  // namespace aakd
+
+BENCHMARK_MAIN();
