@@ -13,5 +13,6 @@ struct ExitCode {
 };
 
 void add_model_verb(CLI::App& app, ExitCode& exit_code);
+void add_simulate_verb(CLI::App& app, ExitCode& exit_code);
 
 }  // namespace aakd::cli
