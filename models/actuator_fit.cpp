@@ -315,8 +315,11 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> pairs;
     std::vector<const double*> free_blocks;
+    auto is_free = [&](const double* b) {
+      return problem.HasParameterBlock(b) && !problem.IsParameterBlockConstant(const_cast<double*>(b));
+    };
     for (const double* b : blocks) {
-      if (!problem.IsParameterBlockConstant(const_cast<double*>(b))) free_blocks.push_back(b);
+      if (is_free(b)) free_blocks.push_back(b);
     }
     for (const double* b : free_blocks) pairs.emplace_back(b, b);
     std::map<const double*, std::vector<double>> diag;
@@ -327,7 +330,7 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
     const double variance = 2 * cost / dof;
     for (size_t i = 0; i < blocks.size(); ++i) {
       std::vector<double> m(sizes[i] * sizes[i], 0.0);
-      if (*ok && !problem.IsParameterBlockConstant(const_cast<double*>(blocks[i]))) {
+      if (*ok && is_free(blocks[i])) {
         cov.GetCovarianceBlock(blocks[i], blocks[i], m.data());
       }
       std::vector<double> sd(sizes[i]);

@@ -6,6 +6,7 @@
 /// Sign convention: positive torque and positive speed point the same way, so q̇·τ > 0 is motoring (power flows
 /// from the battery to the load) and q̇·τ < 0 is braking (regeneration). Currents are amplitude-invariant dq
 /// currents (the peak phase current), so the electromagnetic torque is 3/2·p·λ·i_q and copper loss 3/2·R_s·|i|².
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <span>
@@ -138,8 +139,8 @@ SampledEnvelope sample_envelope(const MotorModule& module, double bus_voltage, s
                                 const EnvelopeOptions& options = {});
 
 /// A conservative linear approximation of a torque-speed envelope for the planner: rows a·τ + b·q̇ ≤ c.
-/// It holds a torque cap per sign, one sloped line per sign (the voltage limit) and the speed bound, and every
-/// (q̇, τ) it admits for |q̇| ≤ max_speed is inside the exact envelope (checked on the sampling grid).
+/// It holds a torque cap per sign, up to `max_lines` sloped lines per sign (chords of the exact limit) and the speed
+/// bound; every (q̇, τ) it admits for |q̇| ≤ max_speed is inside the exact envelope on the sampling grid.
 struct LinearTorqueSpeedRow {
   double a = 0;  ///< coefficient of τ
   double b = 0;  ///< coefficient of q̇
@@ -153,7 +154,7 @@ struct LinearEnvelope {
 /// Builds the linear envelope from a torque-limit function on [−max_speed, max_speed], sampled at `samples` points.
 /// The limit function must be point-symmetric (min(−ω) = −max(ω)), which the module model is.
 template <class LimitFn>
-LinearEnvelope fit_linear_envelope(const LimitFn& limits, double max_speed, int samples = 201);
+LinearEnvelope fit_linear_envelope(const LimitFn& limits, double max_speed, int samples = 201, int max_lines = 4);
 /// True when (q̇, τ) satisfies every row (within `slack`).
 bool satisfies(const LinearEnvelope& envelope, double qd, double tau, double slack = 0);
 
@@ -196,46 +197,75 @@ const char* to_string(BusState state);
 // ---- template implementation ----
 
 template <class LimitFn>
-LinearEnvelope fit_linear_envelope(const LimitFn& limits, double max_speed, int samples) {
+LinearEnvelope fit_linear_envelope(const LimitFn& limits, double max_speed, int samples, int max_lines) {
   std::vector<double> w(samples), hi(samples);
   for (int k = 0; k < samples; ++k) {
     w[k] = -max_speed + 2 * max_speed * k / (samples - 1);
     hi[k] = limits(w[k]).max;
   }
+  // The model jumps at standstill (Coulomb friction, gearbox motoring/back-driven): take the lower one-sided limit
+  // there, so that no line passes above the curve just beside zero.
+  for (int k = 0; k < samples; ++k) {
+    if (std::abs(w[k]) > 1e-12 * max_speed) continue;
+    w[k] = 0;
+    const double eps = 1e-9 * max_speed;
+    hi[k] = std::min({hi[k], limits(eps).max, limits(-eps).max});
+  }
   double cap = -std::numeric_limits<double>::infinity();
   for (double h : hi) cap = std::max(cap, h);
-  // The sloped line τ ≤ c − s·ω under every sample that maximises the area it admits below the cap: a 2-variable LP
-  // whose optimum touches the samples at one or two points, so trying every pair is exact on the grid.
-  double best_c = cap, best_s = 0, best_area = -std::numeric_limits<double>::infinity();
-  auto area = [&](double c, double s) {
-    double sum = 0;
-    for (double wk : w) sum += std::min(cap, c - s * wk);
-    return sum;
-  };
-  auto feasible = [&](double c, double s) {
+  // Lines τ = c − s·ω through consecutive breakpoints of the sampled upper limit (chords), refined greedily where
+  // the gap is largest. The minimum of chords lies under a concave curve; where the curve is not concave (the step
+  // at standstill), each line is lowered until the minimum is under every sample: conservative on the grid.
+  std::vector<int> breaks = {0, samples - 1};
+  std::vector<LinearTorqueSpeedRow> lines;
+  std::vector<double> bound(samples);
+  auto evaluate = [&] {
     for (int k = 0; k < samples; ++k) {
-      if (c - s * w[k] > hi[k] + 1e-9 * (1 + std::abs(hi[k]))) return false;
+      bound[k] = cap;
+      for (const auto& l : lines) bound[k] = std::min(bound[k], l.c - l.b * w[k]);
     }
-    return true;
   };
-  for (int i = 0; i < samples; ++i) {
-    for (int j = i + 1; j < samples; ++j) {
-      const double s = -(hi[j] - hi[i]) / (w[j] - w[i]);
-      if (s < 0) continue;  // torque limits fall with speed; a rising line adds nothing the cap does not give
-      const double c = hi[i] + s * w[i];
-      if (!feasible(c, s)) continue;
-      const double a = area(c, s);
-      if (a > best_area) { best_area = a; best_c = c; best_s = s; }
+  while (true) {
+    lines.clear();
+    for (size_t i = 0; i + 1 < breaks.size(); ++i) {
+      const int a = breaks[i], b = breaks[i + 1];
+      const double s = -(hi[b] - hi[a]) / (w[b] - w[a]);
+      lines.push_back({1, s, hi[a] + s * w[a]});
     }
+    // Lower the active line wherever the minimum pokes above a sample (the cap never does: it is the maximum).
+    // Each pass fixes every violating sample with its active line; lowering a line can only lower the minimum.
+    for (int pass = 0; pass < samples; ++pass) {
+      evaluate();
+      bool violated = false;
+      for (int k = 0; k < samples; ++k) {
+        if (bound[k] <= hi[k]) continue;
+        for (auto& l : lines) {
+          if (l.c - l.b * w[k] == bound[k]) l.c -= bound[k] - hi[k];
+        }
+        violated = true;
+      }
+      if (!violated) break;
+    }
+    evaluate();
+    int worst = 0;
+    for (int k = 0; k < samples; ++k) {
+      if (hi[k] - bound[k] > hi[worst] - bound[worst]) worst = k;
+    }
+    if (static_cast<int>(lines.size()) >= max_lines || std::count(breaks.begin(), breaks.end(), worst)) break;
+    breaks.insert(std::upper_bound(breaks.begin(), breaks.end(), worst), worst);
   }
   LinearEnvelope env;
   env.max_speed = max_speed;
-  // Point symmetry: min(ω) = −max(−ω), so the lower rows mirror the upper ones.
-  env.rows = {{1, 0, cap}, {1, best_s, best_c}, {-1, 0, cap}, {-1, -best_s, best_c}, {0, 1, max_speed},
-              {0, -1, max_speed}};
-  for (int k = 0; k < samples; ++k) {
-    env.max_error_Nm = std::max(env.max_error_Nm, hi[k] - std::min(cap, best_c - best_s * w[k]));
+  env.rows.push_back({1, 0, cap});
+  env.rows.push_back({-1, 0, cap});
+  // Point symmetry: min(ω) = −max(−ω), so each lower row mirrors an upper one.
+  for (const auto& l : lines) {
+    env.rows.push_back(l);
+    env.rows.push_back({-1, -l.b, l.c});
   }
+  env.rows.push_back({0, 1, max_speed});
+  env.rows.push_back({0, -1, max_speed});
+  for (int k = 0; k < samples; ++k) env.max_error_Nm = std::max(env.max_error_Nm, hi[k] - bound[k]);
   return env;
 }
 

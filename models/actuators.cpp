@@ -146,9 +146,9 @@ SampledEnvelope JointActuatorModel::envelope(size_t j, double bus_voltage, std::
   return env;
 }
 
-LinearEnvelope JointActuatorModel::linear_envelope(size_t j, double bus_voltage, int samples) const {
+LinearEnvelope JointActuatorModel::linear_envelope(size_t j, double bus_voltage, int samples, int max_lines) const {
   return fit_linear_envelope([&](double qd) { return torque_limits(j, qd, bus_voltage); },
-                             no_load_speed(j, bus_voltage), samples);
+                             no_load_speed(j, bus_voltage), samples, max_lines);
 }
 
 BusVoltage JointActuatorModel::bus_voltage(std::span<const double> qd, std::span<const double> tau, double efficiency,

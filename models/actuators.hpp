@@ -67,7 +67,7 @@ class JointActuatorModel {
   /// The envelope sampled at joint speeds.
   SampledEnvelope envelope(size_t j, double bus_voltage, std::span<const double> joint_speeds) const;
   /// Conservative linear envelope a·τ + b·q̇ ≤ c of joint j at this voltage, over |q̇| ≤ its no-load speed.
-  LinearEnvelope linear_envelope(size_t j, double bus_voltage, int samples = 201) const;
+  LinearEnvelope linear_envelope(size_t j, double bus_voltage, int samples = 201, int max_lines = 4) const;
 
   const BatteryParams& battery() const { return battery_; }
   /// Loaded bus voltage for joint speeds and torques (dim size()), from the paper's P = Σ q̇τ/η with regeneration

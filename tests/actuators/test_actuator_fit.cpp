@@ -45,8 +45,9 @@ TEST(ActuatorFit, RecoversU10FromANoisyLogWithOutliers) {
   }
   EXPECT_LT(std::abs(p.at("torque_constant_NmA").value - truth.motor.torque_constant()),
             5 * p.at("torque_constant_NmA").std_dev + 1e-4 * truth.motor.torque_constant());
-  // Residual RMS ≈ the 1 % torque noise σ (outliers excluded): 0.01 × max |τ| ≈ 0.38 N·m.
-  EXPECT_NEAR(r.residual_rms_Nm, 0.01 * 38.5, 0.1);
+  // Residual RMS ≈ the torque noise (0.01 × 38.5 N·m) combined with the current noise through the gearbox
+  // (η·N·k_t × 0.01 × I_max = 0.42 N·m), outliers excluded: √(0.385² + 0.418²) = 0.57 N·m.
+  EXPECT_NEAR(r.residual_rms_Nm, std::hypot(0.01 * 38.5, 0.95 * 6 * 0.1575 * 0.01 * 46.68), 0.05);
   // Outliers found: about 1 % of the samples.
   long outliers = 0;
   for (bool o : r.outlier) outliers += o;

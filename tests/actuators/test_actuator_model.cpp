@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -124,12 +125,13 @@ TEST(ActuatorModel, ExactFormSeparatesMotoringFromBraking) {
 
 TEST(ActuatorModel, EnvelopeIsContinuous) {
   // Lipschitz bound on a fine grid: the steepest part (voltage limit) falls by ≈ η·N·k_t·N·p·λ/R per rad/s
-  // (≈ 1.6 N·m per rad/s for U10, 3.4 for U12); 6 N·m per rad/s bounds both. Speed 0 is excluded: Coulomb friction
+  // (≈ 1.6 N·m per rad/s for U10, 3.4 for U12) and steeper beyond no-load; 15 N·m per rad/s bounds it and still
+  // catches any jump over 0.015 N·m. Speed 0 is excluded: Coulomb friction
   // and the gearbox's motoring/back-driven switch jump there by design (checked separately).
   for (const MotorModule& m : {u10(), u12()}) {
     for (bool fw : {false, true}) {
       const EnvelopeOptions o{VoltageModel::kExactDq, fw, true};
-      const double h = 1e-3, lipschitz = 6.0;
+      const double h = 1e-3, lipschitz = 15.0;
       for (double w = 0.01; w < 60; w += 0.37) {
         const TorqueInterval a = module_torque_limits(m, w, 60, o), b = module_torque_limits(m, w + h, 60, o);
         if (!a.controllable || !b.controllable) continue;
@@ -156,12 +158,13 @@ TEST(ActuatorModel, FieldWeakeningExtendsTheEnvelope) {
 }
 
 TEST(ActuatorModel, VoltageOfTheOperatingPointMatchesTheLimit) {
-  // At the motoring corner the drive's stator voltage equals the modulation limit exactly.
+  // On the voltage-limited (motoring) edge the drive's stator voltage equals the modulation limit exactly.
   const MotorModule m = u10();
   const double w = 40;
   const CurrentInterval iq = admissible_q_current(m.motor, 0, w * 6, 60, VoltageModel::kExactDq);
   EXPECT_NEAR(stator_voltage(m.motor, iq.hi, 0, w * 6, VoltageModel::kExactDq), m.motor.modulation_limit * 60, 1e-9);
-  EXPECT_NEAR(stator_voltage(m.motor, iq.lo, 0, w * 6, VoltageModel::kExactDq), m.motor.modulation_limit * 60, 1e-9);
+  EXPECT_DOUBLE_EQ(iq.lo, -m.motor.max_phase_current_A);  // braking at this speed is current-limited instead
+  EXPECT_LT(stator_voltage(m.motor, iq.lo, 0, w * 6, VoltageModel::kExactDq), m.motor.modulation_limit * 60);
 }
 
 TEST(Battery, DroopAtKnownLoads) {
@@ -200,7 +203,9 @@ TEST(LinearEnvelope, IsConservativeAndItsErrorIsReported) {
     for (double v : {40.0, 60.0}) {
       auto limits = [&](double w) { return module_torque_limits(m, w, v); };
       const double w_max = no_load_speed(m, v);
-      const LinearEnvelope env = fit_linear_envelope(limits, w_max, 201);
+      const LinearEnvelope env = fit_linear_envelope(limits, w_max, 201, 4);
+      std::printf("%s %.0f V: linear envelope error %.2f N·m of %.1f N·m peak, %zu rows\n", m.name.c_str(), v,
+                  env.max_error_Nm, env.rows[0].c, env.rows.size());
       double worst_gap = 0;
       // A grid 7× finer than the fitting grid, offset from it: between-sample behaviour is checked too.
       for (int k = 0; k <= 1400; ++k) {
@@ -217,8 +222,8 @@ TEST(LinearEnvelope, IsConservativeAndItsErrorIsReported) {
         worst_gap = std::max(worst_gap, t.max - lin_hi);
       }
       EXPECT_NEAR(env.max_error_Nm, worst_gap, 0.02 * env.rows[0].c);
-      // The documented figure (docs/actuators.md): the gap stays below a third of the peak torque.
-      EXPECT_LT(env.max_error_Nm, env.rows[0].c / 3) << m.name << " V=" << v;
+      // The documented figure (docs/actuators.md): with 4 lines per sign the gap stays below 15 % of the peak.
+      EXPECT_LT(env.max_error_Nm, 0.15 * env.rows[0].c) << m.name << " V=" << v;
     }
   }
 }
