@@ -67,7 +67,11 @@ DenseQp::DenseQp(int n, int m_eq, int m_in)
       u(Eigen::VectorXd::Constant(m_in, kInf)) {}
 
 DenseQpSolver::DenseQpSolver(int max_variables, int max_equalities, int max_inequalities, DenseQpSettings settings)
-    : settings_(settings), max_n_(max_variables), max_eq_(max_equalities), max_in_(max_inequalities) {
+    : settings_(settings),
+      max_n_(max_variables),
+      max_eq_(max_equalities),
+      max_in_(max_inequalities),
+      ldlt_(std::max(1, max_variables)) {
   if (max_variables < 1 || max_equalities < 0 || max_inequalities < 0) {
     throw InputError("DenseQpSolver: sizes: expected n >= 1, m_eq >= 0, m_in >= 0, got " +
                      std::to_string(max_variables) + ", " + std::to_string(max_equalities) + ", " +
@@ -75,7 +79,6 @@ DenseQpSolver::DenseQpSolver(int max_variables, int max_equalities, int max_ineq
   }
   const int n = max_n_;
   const int max_active = n + 1;  // at most n linearly independent normals plus the candidate
-  ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(n);
   H_work_.resize(n, n);
   J_.resize(n, n);
   R_.setZero(n, n + 1);
