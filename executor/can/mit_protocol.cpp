@@ -168,6 +168,10 @@ MotorProtocol read_motor_protocol(YamlMap& map) {
   r.kp_Nm_per_rad = read_range(map, "kp", r.kp_Nm_per_rad);
   r.kd_Nms_per_rad = read_range(map, "kd", r.kd_Nms_per_rad);
   const bool torque_given = map.has("torque");
+  // The Katz STM32 torque range is ±I_MAX·KT·GR from the driver's flash (±40 with its unset KT = GR = 1): no default.
+  if (p.firmware == DriverFirmware::kKatzStm32 && !torque_given)
+    throw InputError(map.where() + "missing required field '" + map.child_context("torque") +
+                     "' (Katz STM32 drivers scale torque over ±I_MAX·KT·GR, as set in their flash)");
   r.torque_Nm = read_range(map, "torque", r.torque_Nm);
   // Katz and SPIne encode reply torque over the command torque range; CubeMars reports current (A), so no default.
   if (p.firmware == DriverFirmware::kCubeMars && !map.has("reply_effort"))

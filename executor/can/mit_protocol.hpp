@@ -61,7 +61,8 @@ MotorProtocol cubemars_protocol(double i_max_A);
 ///   firmware: spine | katz_stm32 | cubemars     (required)
 ///   master_id: 0                                 (optional)
 ///   position: [-12.5, 12.5]   velocity: [-65, 65]   kp: [0, 500]   kd: [0, 5]   torque: [-18, 18]
-///   reply_effort: [-18, 18]                      (each optional: the firmware's defaults, reply_effort = torque)
+///   reply_effort: [-18, 18]                      (each optional: the firmware's defaults, reply_effort = torque;
+///                                                 katz_stm32 requires torque, cubemars requires reply_effort)
 /// Throws InputError naming the file, line and field for unknown keys, min >= max or non-finite bounds.
 MotorProtocol read_motor_protocol(YamlMap& map);
 

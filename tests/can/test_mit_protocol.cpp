@@ -375,6 +375,7 @@ TEST(MitProtocol, ConfigErrorsNameTheLineAndField) {
   EXPECT_THAT(message("firmware: odrive\n"), HasSubstr("expected spine, katz_stm32 or cubemars, got 'odrive'"));
   EXPECT_THAT(message("firmware: spine\ntorq: [-1, 1]\n"), HasSubstr("unknown field 'torq'"));
   EXPECT_THAT(message("firmware: cubemars\n"), HasSubstr("reply_effort"));
+  EXPECT_THAT(message("firmware: katz_stm32\n"), HasSubstr("missing required field 'torque'"));
   EXPECT_THAT(message("firmware: spine\nmaster_id: 4000\n"), HasSubstr("master_id: expected a standard CAN id"));
 }
 
