@@ -6,23 +6,47 @@ namespace aakd {
 
 namespace detail {
 
-/// X^T I X for a 6×6 inertia-like matrix I and X = (E, r), done blockwise (cheaper than three 6×6 products).
-template <class S>
-Mat6<S> congruence6(const Transform<S>& X, const Mat6<S>& I) {
-  const Mat3<S>& E = X.E;
-  const Mat3<S> J11 = E.transpose() * I.template topLeftCorner<3, 3>() * E;
-  const Mat3<S> J12 = E.transpose() * I.template topRightCorner<3, 3>() * E;
-  const Mat3<S> J21 = E.transpose() * I.template bottomLeftCorner<3, 3>() * E;
-  const Mat3<S> J22 = E.transpose() * I.template bottomRightCorner<3, 3>() * E;
-  const Mat3<S> rx = skew<S>(X.r);
-  const Mat3<S> T = J11 + rx * J21;
-  const Mat3<S> K12 = J12 + rx * J22;
-  Mat6<S> out;
-  out.template topLeftCorner<3, 3>() = T - K12 * rx;
-  out.template topRightCorner<3, 3>() = K12;
-  out.template bottomLeftCorner<3, 3>() = J21 - J22 * rx;
-  out.template bottomRightCorner<3, 3>() = J22;
+/// skew(r) M for a 3×3 M: one cross product per column (cheaper than a dense product).
+template <class S, class Derived>
+Mat3<S> skew_times(const Vec3<S>& r, const Eigen::MatrixBase<Derived>& M) {
+  Mat3<S> out;
+  for (int k = 0; k < 3; ++k) out.col(k) = r.cross(Vec3<S>(M.col(k)));
   return out;
+}
+
+/// Eᵀ A E for 3×3 blocks, evaluated through one temporary (Eigen would otherwise call its generic product twice).
+template <class S, class Derived>
+Mat3<S> rotate_block(const Mat3<S>& E, const Eigen::MatrixBase<Derived>& A) {
+  const Mat3<S> AE = A.lazyProduct(E);
+  return E.transpose().lazyProduct(AE);
+}
+
+/// out += Xᵀ I X for a symmetric 6×6 articulated inertia I and X = (E, r), blockwise: with J11 = Eᵀ I11 E,
+/// J12 = Eᵀ I12 E, J22 = Eᵀ I22 E and K12 = J12 + r× J22, Xᵀ I X = [J11 + r× J12ᵀ − K12 r×, K12; K12ᵀ, J22].
+/// Symmetry saves a quarter of the work of the general congruence.
+template <class S>
+void add_congruence_symmetric(Mat6<S>& out, const Transform<S>& X, const Mat6<S>& I) {
+  const Mat3<S>& E = X.E;
+  const Mat3<S> J11 = rotate_block<S>(E, I.template topLeftCorner<3, 3>());
+  const Mat3<S> J12 = rotate_block<S>(E, I.template topRightCorner<3, 3>());
+  const Mat3<S> J22 = rotate_block<S>(E, I.template bottomRightCorner<3, 3>());
+  const Mat3<S> K12 = J12 + skew_times<S>(X.r, J22);
+  // K12 r× = −(r× K12ᵀ)ᵀ, since (r×)ᵀ = −r×.
+  const Mat3<S> top_left = J11 + skew_times<S>(X.r, J12.transpose()) + skew_times<S>(X.r, K12.transpose()).transpose();
+  out.template topLeftCorner<3, 3>() += top_left;
+  out.template topRightCorner<3, 3>() += K12;
+  out.template bottomLeftCorner<3, 3>() += K12.transpose();
+  out.template bottomRightCorner<3, 3>() += J22;
+}
+
+/// out += the 6×6 matrix of a spatial inertia (no dense temporary).
+template <class S>
+void add_inertia(Mat6<S>& out, const Inertia<S>& I) {
+  const Mat3<S> hx = skew<S>(I.h);
+  out.template topLeftCorner<3, 3>() += I.I_O;
+  out.template topRightCorner<3, 3>() += hx;
+  out.template bottomLeftCorner<3, 3>() -= hx;
+  out.template bottomRightCorner<3, 3>().diagonal().array() += I.mass;
 }
 
 /// Joint motion subspace column [axis; 0] scaled by s.
@@ -64,13 +88,14 @@ void check_sizes(const Model& model, const VecX<S>& q, const VecX<S>* v, const V
   if (a) AAKD_DEMAND(a->size() == model.nv, "acceleration/torque has wrong dim " + std::to_string(a->size()));
 }
 
+/// RNEA with acceleration `a` (dim nv), or zero acceleration when `a` is null (no zero vector to allocate).
 template <class S>
-void rnea_impl(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v, const VecX<S>& a,
+void rnea_impl(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v, const VecX<S>* a,
                bool with_gravity) {
-  check_sizes(model, q, &v, &a);
+  check_sizes(model, q, &v, a);
   forward_kinematics(model, data, q, v);
   const int nb = model.n_bodies;
-  Vec6<S> a0 = a.template head<6>();
+  Vec6<S> a0 = a ? Vec6<S>(a->template head<6>()) : Vec6<S>::Zero();
   if (with_gravity) {
     const Vec3<S> g_B = data.X_world[0].E * model.gravity.template cast<S>();
     a0.template tail<3>() -= g_B;
@@ -79,7 +104,7 @@ void rnea_impl(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S
   data.f[0] = data.I_body[0] * a0 + cross_force<S>(data.v[0], data.I_body[0] * data.v[0]);
   for (int i = 1; i < nb; ++i) {
     const int p = model.parent[i];
-    const S qdd = a[Model::v_index(i - 1)];
+    const S qdd = a ? (*a)[Model::v_index(i - 1)] : S(0);
     const S qd = v[Model::v_index(i - 1)];
     data.a[i] = data.X_up[i].apply(data.a[p]) + revolute_motion<S>(model.axis[i], qdd) +
                 cross_motion<S>(data.v[i], revolute_motion<S>(model.axis[i], qd));
@@ -247,21 +272,20 @@ Vec3<S> point_acceleration_bias(const Data<S>& data, int body, const Vec3<S>& p_
 
 template <class S>
 const VecX<S>& rnea(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v, const VecX<S>& a) {
-  detail::rnea_impl(model, data, q, v, a, true);
+  detail::rnea_impl(model, data, q, v, &a, true);
   return data.tau;
 }
 
 template <class S>
 const VecX<S>& rnea_no_gravity(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v,
                                const VecX<S>& a) {
-  detail::rnea_impl(model, data, q, v, a, false);
+  detail::rnea_impl(model, data, q, v, &a, false);
   return data.tau;
 }
 
 template <class S>
 const VecX<S>& nonlinear_effects(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v) {
-  const VecX<S> zero = VecX<S>::Zero(model.nv);
-  detail::rnea_impl(model, data, q, v, zero, true);
+  detail::rnea_impl<S>(model, data, q, v, nullptr, true);
   data.nle = data.tau;
   return data.nle;
 }
@@ -305,16 +329,19 @@ const VecX<S>& aba(const Model& model, Data<S>& data, const VecX<S>& q, const Ve
     const int p = model.parent[i];
     const S N = S(model.drive[i - 1].gear_ratio);
     const Vec3d& axis = model.axis[i];
-    const Mat6<S> I_rotor = data.I_rotor[i].matrix();
-    const Vec6<S> p_rotor = cross_force<S>(data.v_rotor[i], data.I_rotor[i] * data.v_rotor[i]);
+    const Inertia<S>& I_rotor = data.I_rotor[i];
+    const Vec6<S> p_rotor = cross_force<S>(data.v_rotor[i], I_rotor * data.v_rotor[i]);
     data.U[i] = data.IA[i].template leftCols<3>() * axis.template cast<S>();
-    data.U_rotor[i] = I_rotor.template leftCols<3>() * (axis.template cast<S>() * N);
+    data.U_rotor[i] = I_rotor * detail::revolute_motion<S>(axis, N);
     data.d[i] = detail::axial(axis, data.U[i]) + N * detail::axial(axis, data.U_rotor[i]);
     data.u[i] = tau[Model::v_index(i - 1)] - detail::axial(axis, data.pA[i]) - N * detail::axial(axis, p_rotor) -
                 data.U[i].dot(data.c[i]) - data.U_rotor[i].dot(data.c_rotor[i]);
     data.U_total[i] = data.X_up[i].apply_transpose(data.U[i]) + data.X_rotor[i].apply_transpose(data.U_rotor[i]);
-    data.IA[p] += detail::congruence6(data.X_up[i], data.IA[i]) + detail::congruence6(data.X_rotor[i], I_rotor) -
-                  data.U_total[i] * data.U_total[i].transpose() / data.d[i];
+    // IA[p] += X_upᵀ IA X_up + X_rotorᵀ I_rotor X_rotor − U_total U_totalᵀ / d (the rotor is a rigid inertia: its
+    // transform is the cheap Inertia one).
+    detail::add_congruence_symmetric(data.IA[p], data.X_up[i], data.IA[i]);
+    detail::add_inertia(data.IA[p], I_rotor.transformed_to_parent(data.X_rotor[i]));
+    data.IA[p].noalias() -= data.U_total[i] * (data.U_total[i].transpose() / data.d[i]);
     data.pA[p] += data.X_up[i].apply_transpose(Vec6<S>(data.pA[i] + data.IA[i] * data.c[i])) +
                   data.X_rotor[i].apply_transpose(Vec6<S>(p_rotor + I_rotor * data.c_rotor[i])) +
                   data.U_total[i] * (data.u[i] / data.d[i]);
@@ -382,8 +409,7 @@ void centroidal_momentum_matrix(const Model& model, Data<S>& data, const VecX<S>
 
 template <class S>
 void centroidal_dynamics(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v) {
-  const VecX<S> zero = VecX<S>::Zero(model.nv);
-  detail::rnea_impl(model, data, q, v, zero, false);
+  detail::rnea_impl<S>(model, data, q, v, nullptr, false);
   const Vec6<S> f_base = data.tau.template head<6>();
   centroidal_momentum_matrix(model, data, q);
   data.h_G = data.A_G * v;
