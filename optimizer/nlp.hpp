@@ -8,6 +8,7 @@
 /// Every Jacobian/Hessian block has a FIXED sparsity pattern, declared once in the term's constructor; evaluations
 /// overwrite the values in place (never rebuilt from a dense matrix). Problem (nlp_problem.hpp) stacks the terms.
 #include <Eigen/Core>
+#include <deque>
 #include <limits>
 #include <string>
 #include <utility>
@@ -121,13 +122,13 @@ class BlockSet {
   /// Returns the existing block or adds one of size rows × col_var.size (rows = row_var.size for a Hessian).
   SparseBlock& get_or_add_jacobian(VariableId var, int rows);
   SparseBlock& get_or_add_hessian(VariableId row_var, VariableId col_var);
-  std::vector<Entry>& entries() { return entries_; }
-  const std::vector<Entry>& entries() const { return entries_; }
+  std::deque<Entry>& entries() { return entries_; }
+  const std::deque<Entry>& entries() const { return entries_; }
   void set_zero();
 
  private:
   SparseBlock& find(VariableId row_var, VariableId col_var, bool is_jacobian);
-  std::vector<Entry> entries_;
+  std::deque<Entry> entries_;  // a deque: references to blocks stay valid while more blocks are added
 };
 
 /// Dense gradient blocks of a cost, one per variable set it touches.

@@ -1,0 +1,601 @@
+#include "problems/kd_constraints.hpp"
+
+#include "models/dynamics.hpp"
+#include "problems/jet_jacobian.hpp"
+
+namespace aakd {
+
+namespace {
+
+constexpr int k3 = 3;
+
+int nv(const KdContext& c) { return c.model->nv; }
+int nc3(const KdContext& c) { return 3 * c.n_contacts(); }
+
+// ---------------------------------------------------------------------------------------------------------------
+/// m r̈ = Σ f + m g and ḣ = Σ (c_i − r) × f_i at every knot (the linear rows divided by m: units of m/s²).
+class CentroidalDynamics final : public KnotConstraint {
+ public:
+  explicit CentroidalDynamics(const KdContext& ctx)
+      : KnotConstraint("centroidal_dynamics", ctx.plan->num_knots, 6), ctx_(ctx), mass_(ctx.model->total_mass()) {
+    const int nc = ctx.n_contacts();
+    for (int k = 0; k < num_knots(); ++k) {
+      knot_rows(ctx.vars.com_acc, k).declare_diagonal(0, 3 * k, 3);
+      knot_rows(ctx.vars.hdot, k).declare_diagonal(3, 3 * k, 3);
+      knot_rows(ctx.vars.com, k).declare_dense(3, 3 * k, 3, 3);
+      auto f = knot_rows(ctx.vars.contact_f, k);
+      auto c = knot_rows(ctx.vars.contact_p, k);
+      for (int i = 0; i < nc; ++i) {
+        f.declare_diagonal(0, 3 * (nc * k + i), 3);
+        f.declare_dense(3, 3 * (nc * k + i), 3, 3);
+        c.declare_dense(3, 3 * (nc * k + i), 3, 3);
+      }
+    }
+  }
+
+ protected:
+  void knot_values(int k, const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const int nc = ctx_.n_contacts();
+    const Vec3d r = x[ctx_.vars.com].segment<3>(3 * k);
+    Vec3d force = Vec3d::Zero(), moment = Vec3d::Zero();
+    for (int i = 0; i < nc; ++i) {
+      const Vec3d f = x[ctx_.vars.contact_f].segment<3>(3 * (nc * k + i));
+      const Vec3d c = x[ctx_.vars.contact_p].segment<3>(3 * (nc * k + i));
+      force += f;
+      moment += (c - r).cross(f);
+    }
+    g.head<3>() = x[ctx_.vars.com_acc].segment<3>(3 * k) - force / mass_ - ctx_.model->gravity;
+    g.tail<3>() = x[ctx_.vars.hdot].segment<3>(3 * k) - moment;
+  }
+  void knot_jacobian(int k, const VariableValues& x, KnotJacobian& J) const override {
+    const int nc = ctx_.n_contacts();
+    const Vec3d r = x[ctx_.vars.com].segment<3>(3 * k);
+    KnotRows acc = J(ctx_.vars.com_acc), hd = J(ctx_.vars.hdot), com = J(ctx_.vars.com);
+    KnotRows f_rows = J(ctx_.vars.contact_f), c_rows = J(ctx_.vars.contact_p);
+    for (int a = 0; a < 3; ++a) {
+      acc.at(a, 3 * k + a) = 1;
+      hd.at(3 + a, 3 * k + a) = 1;
+    }
+    Mat3d d_com = Mat3d::Zero();
+    for (int i = 0; i < nc; ++i) {
+      const int col = 3 * (nc * k + i);
+      const Vec3d f = x[ctx_.vars.contact_f].segment<3>(col);
+      const Vec3d c = x[ctx_.vars.contact_p].segment<3>(col);
+      for (int a = 0; a < 3; ++a) f_rows.at(a, col + a) = -1.0 / mass_;
+      f_rows.set_block(3, col, Mat3d(-skew<double>(c - r)));
+      c_rows.set_block(3, col, skew<double>(f));
+      d_com -= skew<double>(f);
+    }
+    com.set_block(3, 3 * k, d_com);
+  }
+
+ private:
+  KdContext ctx_;
+  double mass_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// r = CoM(q), c_i = FK_i(q), h = A_CAM(q) v: the centroidal variables agree with the configuration.
+class KinematicAgreement final : public KnotConstraint {
+ public:
+  explicit KinematicAgreement(const KdContext& ctx)
+      : KnotConstraint("kinematic_agreement", ctx.plan->num_knots, 3 + 3 * ctx.n_contacts() + 3), ctx_(ctx) {
+    const int rows = rows_per_knot();
+    const int h_row = rows - 3;
+    for (int k = 0; k < num_knots(); ++k) {
+      knot_rows(ctx.vars.q, k).declare_dense(0, nv(ctx) * k, rows, nv(ctx));
+      knot_rows(ctx.vars.v, k).declare_dense(h_row, nv(ctx) * k, 3, nv(ctx));
+      knot_rows(ctx.vars.com, k).declare_diagonal(0, 3 * k, 3);
+      knot_rows(ctx.vars.contact_p, k).declare_diagonal(3, nc3(ctx) * k, nc3(ctx));
+      knot_rows(ctx.vars.h, k).declare_diagonal(h_row, 3 * k, 3);
+    }
+  }
+
+ protected:
+  /// [CoM, contact positions, A_CAM v] at chart coordinates x_q.
+  template <class T>
+  VecX<T> kinematics(int k, const VecX<T>& x_q, const VecXd& v) const {
+    const Model& m = *ctx_.model;
+    const VecX<T> q = chart_configuration<T>(m, ctx_.plan->q_ref[k], x_q);
+    Data<T> data(m);
+    centroidal_momentum_matrix(m, data, q);
+    VecX<T> out(rows_per_knot());
+    out.template head<3>() = data.com;
+    for (int i = 0; i < ctx_.n_contacts(); ++i) {
+      const ContactPoint& c = m.contacts[ctx_.plan->contacts[i]];
+      out.template segment<3>(3 + 3 * i) = point_position(data, c.body, Vec3<T>(c.p_B.cast<T>()));
+    }
+    out.template tail<3>() = data.A_G.template topRows<3>() * v.cast<T>();
+    return out;
+  }
+
+  void knot_values(int k, const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const VecXd x_q = x[ctx_.vars.q].segment(nv(ctx_) * k, nv(ctx_));
+    const VecXd v = x[ctx_.vars.v].segment(nv(ctx_) * k, nv(ctx_));
+    const VecXd kin = kinematics<double>(k, x_q, v);
+    g.head<3>() = x[ctx_.vars.com].segment<3>(3 * k) - kin.head<3>();
+    g.segment(3, nc3(ctx_)) = x[ctx_.vars.contact_p].segment(nc3(ctx_) * k, nc3(ctx_)) - kin.segment(3, nc3(ctx_));
+    g.tail<3>() = x[ctx_.vars.h].segment<3>(3 * k) - kin.tail<3>();
+  }
+
+  void knot_jacobian(int k, const VariableValues& x, KnotJacobian& J) const override {
+    const Model& m = *ctx_.model;
+    const VecXd x_q = x[ctx_.vars.q].segment(nv(ctx_) * k, nv(ctx_));
+    const VecXd v = x[ctx_.vars.v].segment(nv(ctx_) * k, nv(ctx_));
+    VecXd value;
+    MatXd d_q;
+    jet_jacobian([&]<class T>(const VecX<T>& xq) { return kinematics<T>(k, xq, v); }, x_q, value, d_q);
+    J(ctx_.vars.q).set_block(0, nv(ctx_) * k, MatXd(-d_q));
+    // ∂(A_CAM v)/∂v = A_CAM(q).
+    Data<double> data(m);
+    centroidal_momentum_matrix(m, data, chart_configuration<double>(m, ctx_.plan->q_ref[k], x_q));
+    const int h_row = rows_per_knot() - 3;
+    J(ctx_.vars.v).set_block(h_row, nv(ctx_) * k, MatXd(-data.A_G.topRows<3>()));
+    KnotRows com = J(ctx_.vars.com), cp = J(ctx_.vars.contact_p), h = J(ctx_.vars.h);
+    for (int a = 0; a < 3; ++a) {
+      com.at(a, 3 * k + a) = 1;
+      h.at(h_row + a, 3 * k + a) = 1;
+    }
+    for (int a = 0; a < nc3(ctx_); ++a) cp.at(3 + a, nc3(ctx_) * k + a) = 1;
+  }
+
+ private:
+  KdContext ctx_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// Backward Euler from knot k−1 to knot k (k = 1 … K−1): r, ṙ, h linear; the base by R_k = R_{k−1} exp(dt ω_k) and
+/// p_k = p_{k−1} + dt R_k v_B,k; joints q_k = q_{k−1} + dt q̇_k.
+class Integration final : public KnotConstraint {
+ public:
+  explicit Integration(const KdContext& ctx)
+      : KnotConstraint("integration", ctx.plan->num_knots - 1, 15 + ctx.model->n_joints), ctx_(ctx) {
+    const int n = ctx.model->n_joints;
+    const double dt = ctx.plan->dt;
+    (void)dt;
+    for (int j = 0; j < num_knots(); ++j) {
+      const int k = j + 1;
+      auto com = knot_rows(ctx.vars.com, j);
+      com.declare_diagonal(0, 3 * k, 3);
+      com.declare_diagonal(0, 3 * (k - 1), 3);
+      auto vel = knot_rows(ctx.vars.com_vel, j);
+      vel.declare_diagonal(0, 3 * k, 3);
+      vel.declare_diagonal(3, 3 * k, 3);
+      vel.declare_diagonal(3, 3 * (k - 1), 3);
+      knot_rows(ctx.vars.com_acc, j).declare_diagonal(3, 3 * k, 3);
+      auto h = knot_rows(ctx.vars.h, j);
+      h.declare_diagonal(6, 3 * k, 3);
+      h.declare_diagonal(6, 3 * (k - 1), 3);
+      knot_rows(ctx.vars.hdot, j).declare_diagonal(6, 3 * k, 3);
+      auto q = knot_rows(ctx.vars.q, j);
+      q.declare_dense(9, nv(ctx) * (k - 1), 6, 3);  // δθ_{k−1}
+      q.declare_dense(9, nv(ctx) * k, 6, 3);        // δθ_k
+      q.declare_diagonal(12, nv(ctx) * k + 3, 3);
+      q.declare_diagonal(12, nv(ctx) * (k - 1) + 3, 3);
+      q.declare_diagonal(15, nv(ctx) * k + 6, n);
+      q.declare_diagonal(15, nv(ctx) * (k - 1) + 6, n);
+      auto v = knot_rows(ctx.vars.v, j);
+      v.declare_diagonal(9, nv(ctx) * k, 3);
+      v.declare_dense(12, nv(ctx) * k + 3, 3, 3);
+      v.declare_diagonal(15, nv(ctx) * k + 6, n);
+    }
+  }
+
+ protected:
+  /// [log(R_{k−1}ᵀ R_k); R_k v_B,k] of local inputs [δθ_{k−1}, δθ_k, v_B,k].
+  template <class T>
+  VecX<T> base_motion(int k, const VecX<T>& local) const {
+    const Mat3<T> R0 = chart_rotation<T>(ctx_.plan->q_ref[k - 1], Vec3<T>(local.template head<3>()));
+    const Mat3<T> R1 = chart_rotation<T>(ctx_.plan->q_ref[k], Vec3<T>(local.template segment<3>(3)));
+    VecX<T> out(6);
+    out.template head<3>() = so3_log<T>(Mat3<T>(R0.transpose() * R1));
+    out.template tail<3>() = R1 * Vec3<T>(local.template tail<3>());
+    return out;
+  }
+  VecXd local_inputs(int k, const VariableValues& x) const {
+    VecXd local(9);
+    local.head<3>() = x[ctx_.vars.q].segment<3>(nv(ctx_) * (k - 1));
+    local.segment<3>(3) = x[ctx_.vars.q].segment<3>(nv(ctx_) * k);
+    local.tail<3>() = x[ctx_.vars.v].segment<3>(nv(ctx_) * k + 3);
+    return local;
+  }
+
+  void knot_values(int j, const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const int k = j + 1, n = ctx_.model->n_joints;
+    const double dt = ctx_.plan->dt;
+    auto seg3 = [&](VariableId id, int knot) { return Vec3d(x[id].segment<3>(3 * knot)); };
+    g.segment<3>(0) = seg3(ctx_.vars.com, k) - seg3(ctx_.vars.com, k - 1) - dt * seg3(ctx_.vars.com_vel, k);
+    g.segment<3>(3) = seg3(ctx_.vars.com_vel, k) - seg3(ctx_.vars.com_vel, k - 1) - dt * seg3(ctx_.vars.com_acc, k);
+    g.segment<3>(6) = seg3(ctx_.vars.h, k) - seg3(ctx_.vars.h, k - 1) - dt * seg3(ctx_.vars.hdot, k);
+    const VecXd base = base_motion<double>(k, local_inputs(k, x));
+    const auto qk = x[ctx_.vars.q].segment(nv(ctx_) * k, nv(ctx_));
+    const auto qk1 = x[ctx_.vars.q].segment(nv(ctx_) * (k - 1), nv(ctx_));
+    const auto vk = x[ctx_.vars.v].segment(nv(ctx_) * k, nv(ctx_));
+    g.segment<3>(9) = base.head<3>() - dt * vk.head<3>();
+    g.segment<3>(12) = qk.segment<3>(3) - qk1.segment<3>(3) - dt * base.tail<3>();
+    g.segment(15, n) = qk.tail(n) - qk1.tail(n) - dt * vk.tail(n);
+  }
+
+  void knot_jacobian(int j, const VariableValues& x, KnotJacobian& J) const override {
+    const int k = j + 1, n = ctx_.model->n_joints;
+    const double dt = ctx_.plan->dt;
+    KnotRows com = J(ctx_.vars.com), vel = J(ctx_.vars.com_vel), acc = J(ctx_.vars.com_acc);
+    KnotRows h = J(ctx_.vars.h), hd = J(ctx_.vars.hdot), q = J(ctx_.vars.q), v = J(ctx_.vars.v);
+    for (int a = 0; a < 3; ++a) {
+      com.at(a, 3 * k + a) = 1;
+      com.at(a, 3 * (k - 1) + a) = -1;
+      vel.at(a, 3 * k + a) = -dt;
+      vel.at(3 + a, 3 * k + a) = 1;
+      vel.at(3 + a, 3 * (k - 1) + a) = -1;
+      acc.at(3 + a, 3 * k + a) = -dt;
+      h.at(6 + a, 3 * k + a) = 1;
+      h.at(6 + a, 3 * (k - 1) + a) = -1;
+      hd.at(6 + a, 3 * k + a) = -dt;
+      v.at(9 + a, nv(ctx_) * k + a) = -dt;
+      q.at(12 + a, nv(ctx_) * k + 3 + a) = 1;
+      q.at(12 + a, nv(ctx_) * (k - 1) + 3 + a) = -1;
+    }
+    VecXd value;
+    MatXd d;
+    jet_jacobian([&]<class T>(const VecX<T>& local) { return base_motion<T>(k, local); }, local_inputs(k, x), value,
+                 d);
+    q.set_block(9, nv(ctx_) * (k - 1), MatXd(d.topLeftCorner(3, 3)));
+    q.set_block(9, nv(ctx_) * k, MatXd(d.block(0, 3, 3, 3)));
+    q.set_block(12, nv(ctx_) * (k - 1), MatXd(-dt * d.block(3, 0, 3, 3)));
+    q.set_block(12, nv(ctx_) * k, MatXd(-dt * d.block(3, 3, 3, 3)));
+    v.set_block(12, nv(ctx_) * k + 3, MatXd(-dt * d.block(3, 6, 3, 3)));
+    for (int a = 0; a < n; ++a) {
+      q.at(15 + a, nv(ctx_) * k + 6 + a) = 1;
+      q.at(15 + a, nv(ctx_) * (k - 1) + 6 + a) = -1;
+      v.at(15 + a, nv(ctx_) * k + 6 + a) = -dt;
+    }
+  }
+
+ private:
+  KdContext ctx_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// Rows attached to (knot, contact) pairs of the schedule; shared bookkeeping of the two contact constraints.
+class ContactPairConstraint : public ConstraintSet {
+ public:
+  ContactPairConstraint(std::string name, std::vector<std::pair<int, int>> pairs, int rows_per_pair)
+      : ConstraintSet(std::move(name), static_cast<int>(pairs.size()) * rows_per_pair),
+        pairs_(std::move(pairs)),
+        rows_per_pair_(rows_per_pair) {
+    provide_zero_hessian();
+  }
+  int knot_of_row(int row) const override { return pairs_[static_cast<std::size_t>(row / rows_per_pair_)].first; }
+
+ protected:
+  std::vector<std::pair<int, int>> pairs_;  // (knot, contact slot)
+  int rows_per_pair_;
+};
+
+/// Stance contacts do not slide: c_i,k = c_i,k−1 while contact i is in stance at both knots.
+class StationaryContacts final : public ContactPairConstraint {
+ public:
+  StationaryContacts(const KdContext& ctx, std::vector<std::pair<int, int>> pairs)
+      : ContactPairConstraint("stationary_contacts", std::move(pairs), 3), ctx_(ctx) {
+    SparseBlock& b = declare_jacobian(ctx.vars.contact_p);
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      b.declare_diagonal(3 * static_cast<int>(p), nc3(ctx) * k + 3 * i, 3);
+      b.declare_diagonal(3 * static_cast<int>(p), nc3(ctx) * (k - 1) + 3 * i, 3);
+    }
+  }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setZero();
+    upper.setZero();
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      g.segment<3>(3 * static_cast<long>(p)) = x[ctx_.vars.contact_p].segment<3>(nc3(ctx_) * k + 3 * i) -
+                                              x[ctx_.vars.contact_p].segment<3>(nc3(ctx_) * (k - 1) + 3 * i);
+    }
+  }
+  void jacobian(const VariableValues&, BlockSet& J) const override {
+    SparseBlock& b = J(ctx_.vars.contact_p);
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      for (int a = 0; a < 3; ++a) {
+        b.at(3 * static_cast<int>(p) + a, nc3(ctx_) * k + 3 * i + a) = 1;
+        b.at(3 * static_cast<int>(p) + a, nc3(ctx_) * (k - 1) + 3 * i + a) = -1;
+      }
+    }
+  }
+
+ private:
+  KdContext ctx_;
+};
+
+/// Linearised friction cone: |f_x| ≤ μ f_z and |f_y| ≤ μ f_z (world axes: stance surfaces are horizontal).
+class FrictionPyramid final : public ContactPairConstraint {
+ public:
+  FrictionPyramid(const KdContext& ctx, std::vector<std::pair<int, int>> pairs, double mu)
+      : ContactPairConstraint("friction_pyramid", std::move(pairs), 4), ctx_(ctx), mu_(mu) {
+    SparseBlock& b = declare_jacobian(ctx.vars.contact_f);
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      b.declare_dense(4 * static_cast<int>(p), nc3(ctx) * k + 3 * i, 4, 3);
+    }
+  }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setConstant(-kUnbounded);
+    upper.setZero();
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      const Vec3d f = x[ctx_.vars.contact_f].segment<3>(nc3(ctx_) * k + 3 * i);
+      g.segment<4>(4 * static_cast<long>(p)) << f.x() - mu_ * f.z(), -f.x() - mu_ * f.z(), f.y() - mu_ * f.z(),
+          -f.y() - mu_ * f.z();
+    }
+  }
+  void jacobian(const VariableValues&, BlockSet& J) const override {
+    SparseBlock& b = J(ctx_.vars.contact_f);
+    Eigen::Matrix<double, 4, 3> rows;
+    rows << 1, 0, -mu_, -1, 0, -mu_, 0, 1, -mu_, 0, -1, -mu_;
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+      const auto [k, i] = pairs_[p];
+      b.set_block(4 * static_cast<int>(p), nc3(ctx_) * k + 3 * i, rows);
+    }
+  }
+
+ private:
+  KdContext ctx_;
+  double mu_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// AAKD: at every stance knot, a·τ_j + b·q̇_j ≤ c for each leg joint j and each torque row of its linear envelope,
+/// with τ the linearised approximate torque (leg_torques).
+class ActuatorLimits final : public ConstraintSet {
+ public:
+  struct Row {
+    int knot;
+    int joint;
+    LinearTorqueSpeedRow envelope_row;
+  };
+
+  ActuatorLimits(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows,
+                 std::vector<int> knots)
+      : ConstraintSet("actuator_limits", static_cast<int>(rows.size())),
+        ctx_(ctx),
+        legs_(legs),
+        rows_(std::move(rows)),
+        knots_(std::move(knots)) {
+    SparseBlock& q = declare_jacobian(ctx.vars.q);
+    SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
+    SparseBlock& v = declare_jacobian(ctx.vars.v);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const int k = rows_[r].knot;
+      q.declare_dense(static_cast<int>(r), nv(ctx) * k, 1, nv(ctx));
+      f.declare_dense(static_cast<int>(r), nc3(ctx) * k, 1, nc3(ctx));
+      if (rows_[r].envelope_row.b != 0) v.declare(static_cast<int>(r), nv(ctx) * k + 6 + rows_[r].joint);
+    }
+  }
+  int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
+
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setConstant(-kUnbounded);
+    for (std::size_t r = 0; r < rows_.size(); ++r) upper[static_cast<long>(r)] = rows_[r].envelope_row.c;
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    std::size_t r = 0;
+    for (int k : knots_) {
+      const VecXd tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(nv(ctx_) * k, nv(ctx_))),
+                                            VecXd(x[ctx_.vars.contact_f].segment(nc3(ctx_) * k, nc3(ctx_))));
+      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+        const Row& row = rows_[r];
+        const double qd = x[ctx_.vars.v][nv(ctx_) * k + 6 + row.joint];
+        g[static_cast<long>(r)] = row.envelope_row.a * tau[row.joint] + row.envelope_row.b * qd;
+      }
+    }
+  }
+  void jacobian(const VariableValues& x, BlockSet& J) const override {
+    SparseBlock& q = J(ctx_.vars.q);
+    SparseBlock& f = J(ctx_.vars.contact_f);
+    SparseBlock& v = J(ctx_.vars.v);
+    const int n_q = nv(ctx_), n_f = nc3(ctx_);
+    std::size_t r = 0;
+    for (int k : knots_) {
+      VecXd local(n_q + n_f);
+      local.head(n_q) = x[ctx_.vars.q].segment(n_q * k, n_q);
+      local.tail(n_f) = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
+      VecXd tau;
+      MatXd d;
+      jet_jacobian(
+          [&]<class T>(const VecX<T>& in) {
+            return leg_torques<T>(ctx_, legs_, k, VecX<T>(in.head(n_q)), VecX<T>(in.tail(n_f)));
+          },
+          local, tau, d);
+      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+        const Row& row = rows_[r];
+        const int rr = static_cast<int>(r);
+        q.set_block(rr, n_q * k, MatXd(row.envelope_row.a * d.block(row.joint, 0, 1, n_q)));
+        f.set_block(rr, n_f * k, MatXd(row.envelope_row.a * d.block(row.joint, n_q, 1, n_f)));
+        if (row.envelope_row.b != 0) v.at(rr, n_q * k + 6 + row.joint) = row.envelope_row.b;
+      }
+    }
+  }
+
+ private:
+  KdContext ctx_;
+  std::vector<LegChain> legs_;
+  std::vector<Row> rows_;   // sorted by knot
+  std::vector<int> knots_;  // distinct knots in order
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+/// Σ_k ‖X_k − X_ref,k‖²_Q with a diagonal Q per variable group.
+class TrackingCost final : public Cost {
+ public:
+  TrackingCost(const KdContext& ctx, std::vector<std::tuple<VariableId, VecXd, VecXd>> groups)
+      : Cost("reference_tracking"), groups_(std::move(groups)) {
+    (void)ctx;
+    for (auto& [id, ref, w] : groups_) {
+      declare_gradient(id);
+      declare_hessian(id, id).declare_diagonal(0, 0, id.size);
+    }
+  }
+  double value(const VariableValues& x) const override {
+    double sum = 0;
+    for (const auto& [id, ref, w] : groups_) sum += (w.array() * (x[id] - ref).array().square()).sum();
+    return sum;
+  }
+  void gradient(const VariableValues& x, GradientBlocks& g) const override {
+    for (const auto& [id, ref, w] : groups_) g(id) = 2 * w.cwiseProduct(x[id] - ref);
+  }
+  void hessian(const VariableValues&, double weight, BlockSet& H) const override {
+    for (const auto& [id, ref, w] : groups_) {
+      SparseBlock& b = H(id, id);
+      for (int i = 0; i < id.size; ++i) b.at(i, i) = 2 * weight * w[i];
+    }
+  }
+
+ private:
+  std::vector<std::tuple<VariableId, VecXd, VecXd>> groups_;  // (set, reference, weights)
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------------------
+template <class T>
+VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
+                    const VecX<T>& forces) {
+  const Model& m = *ctx.model;
+  const VecXd& q_ref = ctx.plan->q_ref[k];
+  // Linearisation point: the linearised joints at their reference values, hip flexion and knee as they are.
+  VecX<T> x_bar = x_q;
+  for (const LegChain& leg : legs) {
+    for (std::size_t l = 0; l < leg.joints.size(); ++l) {
+      if (leg.linearised[l]) x_bar[6 + leg.joints[l]] = T(q_ref[Model::q_index(leg.joints[l])]);
+    }
+  }
+  const VecX<T> q = chart_configuration<T>(m, q_ref, x_bar);
+  Data<T> data(m);
+  forward_kinematics(m, data, q);
+  VecX<T> tau = VecX<T>::Zero(m.n_joints);
+  for (const LegChain& leg : legs) {
+    const std::size_t nl = leg.joints.size();
+    std::vector<Vec3<T>> axis(nl), origin(nl);
+    for (std::size_t l = 0; l < nl; ++l) {
+      const int b = Model::body_of_joint(leg.joints[l]);
+      axis[l] = data.X_world[b].E.transpose() * m.axis[b].template cast<T>();
+      origin[l] = data.X_world[b].r;
+    }
+    for (int slot : leg.contact_slots) {
+      const ContactPoint& c = m.contacts[ctx.plan->contacts[slot]];
+      const Vec3<T> p = point_position(data, c.body, Vec3<T>(c.p_B.cast<T>()));
+      const Vec3<T> f = forces.template segment<3>(3 * slot);
+      for (std::size_t l = 0; l < nl; ++l) {
+        Vec3<T> J = axis[l].cross(Vec3<T>(p - origin[l]));
+        const Vec3<T> J0 = J;
+        // First-order terms in the linearised joints: ∂J_l/∂q_m = a_l × (a_m × (p − o_m)) when l is at or above m,
+        // a_m × J_l below it (the subchain after m rotates rigidly about a_m).
+        for (std::size_t mm = 0; mm < nl; ++mm) {
+          if (!leg.linearised[mm]) continue;
+          const int jm = leg.joints[mm];
+          const T delta = x_q[6 + jm] - T(q_ref[Model::q_index(jm)]);
+          const Vec3<T> dJ = l <= mm ? Vec3<T>(axis[l].cross(Vec3<T>(axis[mm].cross(Vec3<T>(p - origin[mm])))))
+                                     : Vec3<T>(axis[mm].cross(J0));
+          J += dJ * delta;
+        }
+        tau[leg.joints[l]] -= J.dot(f);
+      }
+    }
+  }
+  return tau;
+}
+
+template VecX<double> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<double>&,
+                                  const VecX<double>&);
+template VecX<ChunkJet> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<ChunkJet>&,
+                                    const VecX<ChunkJet>&);
+
+std::unique_ptr<ConstraintSet> make_centroidal_dynamics(const KdContext& ctx) {
+  return std::make_unique<CentroidalDynamics>(ctx);
+}
+std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx) {
+  return std::make_unique<KinematicAgreement>(ctx);
+}
+std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx) { return std::make_unique<Integration>(ctx); }
+
+std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx) {
+  std::vector<std::pair<int, int>> pairs;
+  for (int k = 1; k < ctx.plan->num_knots; ++k) {
+    for (int i = 0; i < ctx.n_contacts(); ++i) {
+      if (ctx.plan->stance[k][i] && ctx.plan->stance[k - 1][i]) pairs.emplace_back(k, i);
+    }
+  }
+  return std::make_unique<StationaryContacts>(ctx, std::move(pairs));
+}
+
+std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu) {
+  std::vector<std::pair<int, int>> pairs;
+  for (int k = 0; k < ctx.plan->num_knots; ++k) {
+    for (int i = 0; i < ctx.n_contacts(); ++i) {
+      if (ctx.plan->stance[k][i]) pairs.emplace_back(k, i);
+    }
+  }
+  return std::make_unique<FrictionPyramid>(ctx, std::move(pairs), mu);
+}
+
+std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                     std::vector<LinearEnvelope> envelopes) {
+  std::vector<ActuatorLimits::Row> rows;
+  std::vector<int> knots;
+  for (int k = 0; k < ctx.plan->num_knots; ++k) {
+    bool any = false;
+    for (char s : ctx.plan->stance[k]) any = any || s;
+    if (!any) continue;  // in flight the contact forces are zero and so are the approximate torques
+    knots.push_back(k);
+    for (const LegChain& leg : legs) {
+      for (int j : leg.joints) {
+        for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(j)].rows) {
+          if (row.a != 0) rows.push_back({k, j, row});  // speed rows are variable bounds on q̇
+        }
+      }
+    }
+  }
+  return std::make_unique<ActuatorLimits>(ctx, legs, std::move(rows), std::move(knots));
+}
+
+std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& w) {
+  const KnotPlan& p = *ctx.plan;
+  const Model& m = *ctx.model;
+  const int K = p.num_knots, n = m.n_joints, nc = ctx.n_contacts();
+  std::vector<std::tuple<VariableId, VecXd, VecXd>> groups;
+  VecXd q_ref(K * m.nv), q_w(K * m.nv), v_ref(K * m.nv), v_w(K * m.nv);
+  for (int k = 0; k < K; ++k) {
+    q_ref.segment(m.nv * k, m.nv) << Vec3d::Zero(), p.q_ref[k].head<3>(), p.q_ref[k].tail(n);
+    q_w.segment(m.nv * k, m.nv) << Vec3d::Constant(w.base_orientation), Vec3d::Constant(w.base_position),
+        VecXd::Constant(n, w.joint_position);
+    v_ref.segment(m.nv * k, m.nv) = p.v_ref[k];
+    v_w.segment(m.nv * k, m.nv) << VecXd::Constant(6, w.base_velocity), VecXd::Constant(n, w.joint_velocity);
+  }
+  groups.emplace_back(ctx.vars.q, q_ref, q_w);
+  groups.emplace_back(ctx.vars.v, v_ref, v_w);
+  auto stack3 = [&](const std::vector<Vec3d>& ref) {
+    VecXd out(3 * K);
+    for (int k = 0; k < K; ++k) out.segment<3>(3 * k) = ref[k];
+    return out;
+  };
+  groups.emplace_back(ctx.vars.com, stack3(p.com_ref), VecXd::Constant(3 * K, w.com_position));
+  groups.emplace_back(ctx.vars.com_vel, stack3(p.com_vel_ref), VecXd::Constant(3 * K, w.com_velocity));
+  groups.emplace_back(ctx.vars.com_acc, stack3(p.com_acc_ref), VecXd::Constant(3 * K, w.com_acceleration));
+  groups.emplace_back(ctx.vars.h, stack3(p.h_ref), VecXd::Constant(3 * K, w.angular_momentum));
+  groups.emplace_back(ctx.vars.hdot, stack3(p.hdot_ref), VecXd::Constant(3 * K, w.angular_momentum_rate));
+  VecXd c_ref(3 * nc * K), f_ref(3 * nc * K);
+  for (int k = 0; k < K; ++k) {
+    c_ref.segment(3 * nc * k, 3 * nc) = p.contact_p_ref[k];
+    f_ref.segment(3 * nc * k, 3 * nc) = p.contact_f_ref[k];
+  }
+  groups.emplace_back(ctx.vars.contact_p, c_ref, VecXd::Constant(3 * nc * K, w.contact_position));
+  groups.emplace_back(ctx.vars.contact_f, f_ref, VecXd::Constant(3 * nc * K, w.contact_force));
+  return std::make_unique<TrackingCost>(ctx, std::move(groups));
+}
+
+}  // namespace aakd

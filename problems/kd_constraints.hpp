@@ -1,0 +1,54 @@
+#pragma once
+/// The constraint and cost classes of the KD/AAKD NLP (kd_problem.hpp). Each owns its rows, bounds and fixed Jacobian
+/// pattern; nonlinear maps are differentiated by forward-mode autodiff through the templated dynamics.
+#include <memory>
+
+#include "models/actuator_model.hpp"
+#include "models/configuration.hpp"
+#include "problems/kd_problem.hpp"
+
+namespace aakd {
+
+/// What every KD term reads: the model, the knot plan and the variable handles.
+struct KdContext {
+  const Model* model = nullptr;
+  const KnotPlan* plan = nullptr;
+  KdVariables vars;
+  int n_contacts() const { return static_cast<int>(plan->contacts.size()); }
+};
+
+/// Configuration from chart coordinates x_q = [δθ, p_WB, joints] around the reference configuration q_ref.
+template <class T>
+VecX<T> chart_configuration(const Model& model, const VecXd& q_ref, const VecX<T>& x_q) {
+  const VecX<T> base = q_ref.cast<T>();
+  VecX<T> increment = VecX<T>::Zero(model.nv);
+  increment.template head<3>() = x_q.template head<3>();
+  VecX<T> q = integrate<T>(model, base, increment);
+  q.template head<3>() = x_q.template segment<3>(3);
+  q.tail(model.n_joints) = x_q.tail(model.n_joints);
+  return q;
+}
+
+/// Base rotation R_WB = R_ref · exp(δθ).
+template <class T>
+Mat3<T> chart_rotation(const VecXd& q_ref, const Vec3<T>& delta) {
+  return base_rotation<double>(q_ref).cast<T>() * so3_exp<T>(delta);
+}
+
+std::unique_ptr<ConstraintSet> make_centroidal_dynamics(const KdContext& ctx);
+std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx);
+std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx);
+std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx);
+std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu);
+/// AAKD: per stance knot, each leg joint's approximate torque inside its linear torque-speed envelope.
+std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                     std::vector<LinearEnvelope> envelopes);
+std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& weights);
+
+/// The linearised leg torques (dim n; zero off the legs) at knot k, templated for autodiff.
+/// forces: dim 3 n_c (world); the linearisation point takes the reference values of the linearised joints.
+template <class T>
+VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
+                    const VecX<T>& forces);
+
+}  // namespace aakd

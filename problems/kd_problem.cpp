@@ -1,0 +1,429 @@
+#include "problems/kd_problem.hpp"
+
+#include <cmath>
+
+#include "models/dynamics.hpp"
+#include "models/error.hpp"
+#include "problems/kd_constraints.hpp"
+
+namespace aakd {
+
+namespace {
+
+/// CoM rise from the crouched start to takeoff in the reference (m): the legs extend by about this much.
+constexpr double kTakeoffExtension_m = 0.10;
+/// Upper bound on one contact's normal force (N): several body weights, far above what the actuators allow.
+constexpr double kMaxNormalForce_N = 2000;
+/// Linearised joints of the paper's leg Jacobian approximation, by joint-name suffix.
+constexpr std::array<const char*, 3> kLinearisedJointSuffixes = {"hip_yaw", "hip_abad", "ankle"};
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/// Joint angles of a posture map (unknown joint names are errors naming the spec).
+VecXd posture_vector(const Model& model, const MotionSpec& spec, const std::map<std::string, double>& posture,
+                     const VecXd& fallback, const char* field) {
+  VecXd q = fallback;
+  for (const auto& [joint, angle] : posture) {
+    const int j = model.joint_index(joint);
+    if (j < 0) throw InputError(where(spec.file.string()) + field + "." + joint + ": no such joint in " + model.name);
+    const JointLimits& lim = model.limits[j];
+    if (angle < lim.lower || angle > lim.upper) {
+      throw InputError(where(spec.file.string()) + field + "." + joint + ": " + std::to_string(angle) +
+                       " rad is outside the joint range [" + std::to_string(lim.lower) + ", " +
+                       std::to_string(lim.upper) + "]");
+    }
+    q[j] = angle;
+  }
+  return q;
+}
+
+/// A configuration with the given orientation and joints, lifted so its lowest foot contact touches the terrain.
+VecXd standing_configuration(const Model& model, const Terrain& terrain, const Eigen::Vector2d& xy, const Mat3d& R,
+                             const VecXd& joints, const std::vector<int>& contacts) {
+  VecXd q = neutral_configuration(model);
+  q.head<2>() = xy;
+  q.segment<4>(3) = rotation_to_quaternion(R);
+  q.tail(model.n_joints) = joints;
+  Data<double> data(model);
+  forward_kinematics(model, data, q);
+  double lift = -kUnbounded;
+  for (int c : contacts) {
+    const Vec3d p = point_position(data, model.contacts[c].body, model.contacts[c].p_B);
+    lift = std::max(lift, terrain.height_at(p.x(), p.y()) - p.z());
+  }
+  q[2] += lift;
+  return q;
+}
+
+Vec3d com_of(const Model& model, const VecXd& q) {
+  Data<double> data(model);
+  return center_of_mass(model, data, q);
+}
+
+}  // namespace
+
+KnotPlan make_knot_plan(const Model& model, const MotionSpec& spec) {
+  KnotPlan plan;
+  plan.dt = spec.knot_dt_s;
+  plan.num_knots = spec.num_knots();
+  plan.contacts = model.foot_contacts();
+  const int K = plan.num_knots, nc = static_cast<int>(plan.contacts.size());
+  if (nc == 0) throw InputError(where(spec.robot.string()) + "the robot has no foot contacts (*_toe, *_heel links)");
+
+  // Schedule: knot k > 0 takes the phase of the interval (t_{k−1}, t_k]; knot 0 the first phase.
+  std::vector<double> phase_end;
+  double t = 0;
+  for (const PhaseSpec& p : spec.phases) {
+    t += p.duration_s;
+    phase_end.push_back(t);
+    for (const std::string& c : p.contacts) {
+      const int ci = model.contact_index(c);
+      if (ci < 0 || model.contacts[ci].role != ContactRole::Foot) {
+        throw InputError(where(spec.file.string()) + "phase '" + p.name + "': '" + c +
+                         "' is not a foot contact of " + model.name);
+      }
+    }
+  }
+  // The selector interpolates "stance phases, then one flight phase until touchdown".
+  double stance_duration = 0;
+  for (std::size_t i = 0; i + 1 < spec.phases.size(); ++i) {
+    if (spec.phases[i].contacts.empty()) {
+      throw InputError(where(spec.file.string()) + "phases: only the last phase may be a flight phase (phase '" +
+                       spec.phases[i].name + "')");
+    }
+    stance_duration += spec.phases[i].duration_s;
+  }
+  const double flight_duration = spec.phases.back().duration_s;
+  plan.phase_of_knot.resize(K);
+  plan.stance.assign(K, std::vector<char>(nc, 0));
+  for (int k = 0; k < K; ++k) {
+    const double mid = k == 0 ? 0.0 : (k - 0.5) * plan.dt;
+    int phase = 0;
+    while (phase + 1 < static_cast<int>(spec.phases.size()) && mid >= phase_end[phase] - 1e-9) ++phase;
+    plan.phase_of_knot[k] = phase;
+    for (int i = 0; i < nc; ++i) {
+      const std::string& name = model.contacts[plan.contacts[i]].name;
+      const auto& on = spec.phases[phase].contacts;
+      plan.stance[k][i] = std::find(on.begin(), on.end(), name) != on.end();
+    }
+  }
+
+  // Initial and terminal states.
+  const VecXd zero_joints = VecXd::Zero(model.n_joints);
+  const VecXd joints0 = posture_vector(model, spec, spec.initial_posture, zero_joints, "initial.posture");
+  const VecXd joints1 = posture_vector(model, spec, spec.landing_posture, joints0, "terminal.posture");
+  const Mat3d R0 = rotation_about<double>(Vec3d::UnitZ(), spec.initial_base_yaw);
+  plan.R_terminal = so3_exp<double>(Vec3d(spec.rotation_axis_W * spec.rotation_angle)) * R0;
+  plan.q_initial = standing_configuration(model, spec.terrain, spec.initial_base_xy, R0, joints0, plan.contacts);
+  const Vec3d com0 = com_of(model, plan.q_initial);
+  const Eigen::Vector2d landing_xy = com0.head<2>() + spec.displacement_xy;
+  // Landing: the landing posture and target orientation, feet on the terrain under the landing CoM.
+  VecXd q_land = standing_configuration(model, spec.terrain, Eigen::Vector2d::Zero(), plan.R_terminal, joints1,
+                                        plan.contacts);
+  const Vec3d com_land_offset = com_of(model, q_land) - q_land.head<3>();
+  q_land.head<2>() = landing_xy - com_land_offset.head<2>();
+  q_land = standing_configuration(model, spec.terrain, q_land.head<2>(), plan.R_terminal, joints1, plan.contacts);
+  const Vec3d com1 = com_of(model, q_land);
+
+  // Reference CoM: a cubic from rest to the takeoff state over the stance phases, then a ballistic arc.
+  const Vec3d g = model.gravity;
+  Vec3d com_to = com0;
+  com_to.z() += kTakeoffExtension_m;
+  const Vec3d v_to = (com1 - com_to - 0.5 * g * flight_duration * flight_duration) / flight_duration;
+  // Reference rotation angle: uniform angular acceleration in stance to the flight rate, then constant rate.
+  const double flight_rate = spec.rotation_angle / (0.5 * stance_duration + flight_duration);
+  auto angle_at = [&](double time) {
+    if (time <= stance_duration) return 0.5 * flight_rate / stance_duration * time * time;
+    return 0.5 * flight_rate * stance_duration + flight_rate * (time - stance_duration);
+  };
+  const double total = spec.total_duration();
+
+  Data<double> data(model);
+  plan.q_ref.resize(K);
+  plan.v_ref.resize(K);
+  plan.com_ref.resize(K);
+  plan.com_vel_ref.resize(K);
+  plan.com_acc_ref.resize(K);
+  plan.h_ref.resize(K);
+  plan.hdot_ref.resize(K);
+  plan.contact_p_ref.assign(K, VecXd::Zero(3 * nc));
+  plan.contact_f_ref.assign(K, VecXd::Zero(3 * nc));
+  forward_kinematics(model, data, plan.q_initial);
+  VecXd contacts0(3 * nc);
+  for (int i = 0; i < nc; ++i) {
+    const ContactPoint& c = model.contacts[plan.contacts[i]];
+    contacts0.segment<3>(3 * i) = point_position(data, c.body, c.p_B);
+  }
+  for (int k = 0; k < K; ++k) {
+    const double tk = std::min(k * plan.dt, total);
+    Vec3d c, cd, cdd;
+    if (tk <= stance_duration) {
+      // Hermite cubic with zero start velocity: c(s) = c0 + (3s² − 2s³)Δ + (s³ − s²) T v_to.
+      const double T = stance_duration, s = tk / T;
+      const Vec3d delta = com_to - com0;
+      c = com0 + (3 * s * s - 2 * s * s * s) * delta + (s * s * s - s * s) * T * v_to;
+      cd = (6 * s - 6 * s * s) / T * delta + (3 * s * s - 2 * s) * v_to;
+      cdd = (6 - 12 * s) / (T * T) * delta + (6 * s - 2) / T * v_to;
+    } else {
+      const double tf = tk - stance_duration;
+      c = com_to + v_to * tf + 0.5 * g * tf * tf;
+      cd = v_to + g * tf;
+      cdd = g;
+    }
+    const double blend = tk / total;
+    const VecXd joints = (1 - blend) * joints0 + blend * joints1;
+    const Mat3d R = so3_exp<double>(Vec3d(spec.rotation_axis_W * angle_at(tk))) * R0;
+    VecXd q = neutral_configuration(model);
+    q.segment<4>(3) = rotation_to_quaternion(R);
+    q.tail(model.n_joints) = joints;
+    q.head<3>() = c - com_of(model, q);  // base placed so that the CoM is on the reference
+    plan.q_ref[k] = q;
+    plan.com_ref[k] = c;
+    plan.com_vel_ref[k] = cd;
+    plan.com_acc_ref[k] = cdd;
+    forward_kinematics(model, data, q);
+    int in_stance = 0;
+    for (int i = 0; i < nc; ++i) in_stance += plan.stance[k][i];
+    for (int i = 0; i < nc; ++i) {
+      const ContactPoint& cp = model.contacts[plan.contacts[i]];
+      plan.contact_p_ref[k].segment<3>(3 * i) =
+          plan.stance[k][i] ? Vec3d(contacts0.segment<3>(3 * i)) : point_position(data, cp.body, cp.p_B);
+      if (plan.stance[k][i]) {
+        plan.contact_f_ref[k].segment<3>(3 * i) = model.total_mass() * (cdd - g) / in_stance;
+      }
+    }
+  }
+  plan.q_ref[0] = plan.q_initial;
+  plan.com_ref[0] = com0;
+  // Velocities of the reference by backward differences (the integration scheme), momenta from them.
+  for (int k = 0; k < K; ++k) {
+    plan.v_ref[k] = k == 0 ? VecXd(VecXd::Zero(model.nv))
+                           : VecXd(difference(model, plan.q_ref[k - 1], plan.q_ref[k]) / plan.dt);
+    centroidal_dynamics(model, data, plan.q_ref[k], plan.v_ref[k]);
+    plan.h_ref[k] = data.h_G.head<3>();
+    plan.hdot_ref[k] = k == 0 ? Vec3d::Zero() : Vec3d((plan.h_ref[k] - plan.h_ref[k - 1]) / plan.dt);
+  }
+  plan.com_vel_ref[0].setZero();
+  return plan;
+}
+
+std::vector<LegChain> leg_chains(const Model& model, const KnotPlan& plan) {
+  std::vector<LegChain> legs;
+  for (std::size_t slot = 0; slot < plan.contacts.size(); ++slot) {
+    const ContactPoint& c = model.contacts[plan.contacts[slot]];
+    auto it = std::find_if(legs.begin(), legs.end(), [&](const LegChain& l) { return l.foot == c.foot; });
+    if (it == legs.end()) {
+      LegChain leg;
+      leg.foot = c.foot;
+      for (int b = c.body; b > 0; b = model.parent[b]) leg.joints.insert(leg.joints.begin(), b - 1);
+      for (int j : leg.joints) {
+        bool lin = false;
+        for (const char* suffix : kLinearisedJointSuffixes) lin = lin || ends_with(model.joint_names[j], suffix);
+        leg.linearised.push_back(lin);
+      }
+      legs.push_back(leg);
+      it = legs.end() - 1;
+    }
+    it->contact_slots.push_back(static_cast<int>(slot));
+  }
+  return legs;
+}
+
+KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActuatorModel* actuators,
+                     double bus_voltage_V)
+    : model_(model), spec_(spec), plan_(make_knot_plan(model, spec)), legs_(leg_chains(model, plan_)) {
+  const int K = plan_.num_knots, nv = model.nv, n = model.n_joints;
+  const int nc = static_cast<int>(plan_.contacts.size());
+  const KnotPlan& p = plan_;
+
+  // ---- variables, bounds, initial guess (the reference) ----
+  VariableSet q("q", K * nv), v("v", K * nv);
+  for (int k = 0; k < K; ++k) {
+    q.initial.segment(nv * k, nv) << Vec3d::Zero(), p.q_ref[k].head<3>(), p.q_ref[k].tail(n);
+    v.initial.segment(nv * k, nv) = p.v_ref[k];
+    for (int j = 0; j < n; ++j) {
+      q.lower[nv * k + 6 + j] = model.limits[j].lower;
+      q.upper[nv * k + 6 + j] = model.limits[j].upper;
+      v.lower[nv * k + 6 + j] = -model.limits[j].velocity;
+      v.upper[nv * k + 6 + j] = model.limits[j].velocity;
+    }
+  }
+  // Knot 0: standing still at the initial configuration.
+  q.lower.head(nv) = q.upper.head(nv) = q.initial.head(nv);
+  v.lower.head(nv).setZero();
+  v.upper.head(nv).setZero();
+  v.initial.head(nv).setZero();
+  // Terminal set at touchdown: orientation within tolerance of the target, landing posture within tolerance.
+  const int last = K - 1;
+  const Vec3d delta_terminal = so3_log<double>(Mat3d(base_rotation<double>(p.q_ref[last]).transpose() * p.R_terminal));
+  for (int a = 0; a < 3; ++a) {
+    q.lower[nv * last + a] = delta_terminal[a] - spec.orientation_tolerance;
+    q.upper[nv * last + a] = delta_terminal[a] + spec.orientation_tolerance;
+  }
+  const VecXd joints_land = p.q_ref[last].tail(n);
+  for (int j = 0; j < n; ++j) {
+    const int i = nv * last + 6 + j;
+    q.lower[i] = std::max(q.lower[i], joints_land[j] - spec.posture_tolerance);
+    q.upper[i] = std::min(q.upper[i], joints_land[j] + spec.posture_tolerance);
+  }
+
+  auto stack3 = [&](const std::string& name, const std::vector<Vec3d>& ref) {
+    VariableSet set(name, 3 * K);
+    for (int k = 0; k < K; ++k) set.initial.segment<3>(3 * k) = ref[k];
+    return set;
+  };
+  VariableSet com = stack3("com", p.com_ref), com_vel = stack3("com_vel", p.com_vel_ref);
+  VariableSet com_acc = stack3("com_acc", p.com_acc_ref), h = stack3("h", p.h_ref), hdot = stack3("hdot", p.hdot_ref);
+  com.lower.head<3>() = com.upper.head<3>() = com.initial.head<3>();
+  com_vel.lower.head<3>().setZero();
+  com_vel.upper.head<3>().setZero();
+  com_vel.initial.head<3>().setZero();
+  h.lower.head<3>().setZero();
+  h.upper.head<3>().setZero();
+  h.initial.head<3>().setZero();
+  const Eigen::Vector2d landing_xy = p.com_ref[0].head<2>() + spec.displacement_xy;
+  for (int a = 0; a < 2; ++a) {
+    com.lower[3 * last + a] = landing_xy[a] - spec.displacement_tolerance;
+    com.upper[3 * last + a] = landing_xy[a] + spec.displacement_tolerance;
+  }
+
+  VariableSet cp("contact_p", 3 * nc * K), cf("contact_f", 3 * nc * K);
+  for (int k = 0; k < K; ++k) {
+    for (int i = 0; i < nc; ++i) {
+      const int o = 3 * (nc * k + i);
+      const Vec3d c_ref = p.contact_p_ref[k].segment<3>(3 * i);
+      cp.initial.segment<3>(o) = c_ref;
+      cf.initial.segment<3>(o) = p.contact_f_ref[k].segment<3>(3 * i);
+      const double ground = spec.terrain.height_at(c_ref.x(), c_ref.y());
+      if (p.stance[k][i]) {
+        cp.lower[o + 2] = cp.upper[o + 2] = ground;  // on the surface
+        cf.lower[o + 2] = 0;
+        cf.upper[o + 2] = kMaxNormalForce_N;
+      } else {
+        cp.lower[o + 2] = ground;  // above the terrain (its height under the reference contact point)
+        cf.lower.segment<3>(o).setZero();
+        cf.upper.segment<3>(o).setZero();
+        cf.initial.segment<3>(o).setZero();
+      }
+    }
+  }
+  // Knot 0 contacts where they stand; touchdown: every foot contact on the terrain under the landing reference.
+  cp.lower.head(3 * nc) = cp.upper.head(3 * nc) = cp.initial.head(3 * nc);
+  {
+    Data<double> data(model);
+    VecXd q_land = p.q_ref[last];
+    forward_kinematics(model, data, q_land);
+    for (int i = 0; i < nc; ++i) {
+      const int o = 3 * (nc * last + i);
+      const ContactPoint& c = model.contacts[p.contacts[i]];
+      const Vec3d pos = point_position(data, c.body, c.p_B);
+      cp.lower[o + 2] = cp.upper[o + 2] = spec.terrain.height_at(pos.x(), pos.y());
+    }
+  }
+
+  ids_.q = nlp_.add_variables(std::move(q));
+  ids_.v = nlp_.add_variables(std::move(v));
+  ids_.com = nlp_.add_variables(std::move(com));
+  ids_.com_vel = nlp_.add_variables(std::move(com_vel));
+  ids_.com_acc = nlp_.add_variables(std::move(com_acc));
+  ids_.h = nlp_.add_variables(std::move(h));
+  ids_.hdot = nlp_.add_variables(std::move(hdot));
+  ids_.contact_p = nlp_.add_variables(std::move(cp));
+  ids_.contact_f = nlp_.add_variables(std::move(cf));
+
+  // ---- constraints and cost ----
+  const KdContext ctx{&model_, &plan_, ids_};
+  nlp_.add_constraint(make_centroidal_dynamics(ctx));
+  nlp_.add_constraint(make_kinematic_agreement(ctx));
+  nlp_.add_constraint(make_integration(ctx));
+  nlp_.add_constraint(make_stationary_contacts(ctx));
+  nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
+  if (actuators) {
+    std::vector<LinearEnvelope> envelopes;
+    for (int j = 0; j < n; ++j) {
+      envelopes.push_back(actuators->linear_envelope(actuators->index_of(model.joint_names[j]), bus_voltage_V));
+    }
+    nlp_.add_constraint(make_actuator_limits(ctx, legs_, std::move(envelopes)));
+  }
+  nlp_.add_cost(make_tracking_cost(ctx, spec.weights));
+}
+
+VecXd KdProblem::configuration(int k, const Eigen::Ref<const VecXd>& x_q) const {
+  return chart_configuration<double>(model_, plan_.q_ref[k], VecXd(x_q));
+}
+
+VecXd KdProblem::approximate_torques(int k, const VecXd& x_q, const VecXd& forces) const {
+  const KdContext ctx{&model_, &plan_, ids_};
+  return leg_torques<double>(ctx, legs_, k, x_q, forces);
+}
+
+Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMetadata& metadata_in) const {
+  const int K = plan_.num_knots, nv = model_.nv, nc = static_cast<int>(plan_.contacts.size());
+  TrajectoryMetadata metadata = metadata_in;
+  metadata.contact_names.clear();
+  for (int c : plan_.contacts) metadata.contact_names.push_back(model_.contacts[c].name);
+  metadata.phase_names.clear();
+  for (const PhaseSpec& ph : spec_.phases) metadata.phase_names.push_back(ph.name);
+  ChannelSet channels;
+  channels.v = channels.vdot = channels.tau = channels.contact_active = channels.contact_p_W = true;
+  channels.contact_f_W = channels.com_p_W = channels.com_v_W = channels.h_G = channels.hdot_G = true;
+  Trajectory traj = make_trajectory(metadata, K, channels);
+  const VariableValues vals = nlp_.view(x.data());
+  const double mass = model_.total_mass();
+  for (int k = 0; k < K; ++k) {
+    const VecXd x_q = vals[ids_.q].segment(nv * k, nv);
+    const VecXd forces = vals[ids_.contact_f].segment(3 * nc * k, 3 * nc);
+    traj.time[k] = k * plan_.dt;
+    traj.phase[k] = plan_.phase_of_knot[k];
+    traj.q.row(k) = configuration(k, x_q).transpose();
+    traj.v.row(k) = vals[ids_.v].segment(nv * k, nv).transpose();
+    traj.tau.row(k) = approximate_torques(k, x_q, forces).transpose();
+    for (int i = 0; i < nc; ++i) traj.contact_active(k, i) = plan_.stance[k][i];
+    traj.contact_p_W.row(k) = vals[ids_.contact_p].segment(3 * nc * k, 3 * nc).transpose();
+    traj.contact_f_W.row(k) = forces.transpose();
+    traj.com_p_W.row(k) = vals[ids_.com].segment<3>(3 * k).transpose();
+    traj.com_v_W.row(k) = vals[ids_.com_vel].segment<3>(3 * k).transpose();
+    traj.h_G.row(k) << vals[ids_.h].segment<3>(3 * k).transpose(), mass * vals[ids_.com_vel].segment<3>(3 * k).transpose();
+    traj.hdot_G.row(k) << vals[ids_.hdot].segment<3>(3 * k).transpose(),
+        mass * vals[ids_.com_acc].segment<3>(3 * k).transpose();
+  }
+  // v̇ by the scheme's backward differences (the last sample repeats: a plan ends at touchdown).
+  for (int k = 1; k < K; ++k) traj.vdot.row(k) = (traj.v.row(k) - traj.v.row(k - 1)) / plan_.dt;
+  if (K > 1) traj.vdot.row(0) = traj.vdot.row(1);
+  return traj;
+}
+
+PlanResult plan_motion(const Model& model, const MotionSpec& spec, const ActuatorSet& actuators,
+                       const ProgressCallback& progress) {
+  const JointActuatorModel joint_actuators(actuators);
+  const double voltage =
+      spec.planning_bus_voltage_V > 0 ? spec.planning_bus_voltage_V : actuators.battery.open_circuit_voltage_V;
+  KdProblem problem(model, spec, spec.planner == PlannerKind::AAKD ? &joint_actuators : nullptr, voltage);
+  IpoptOptions options;
+  options.hessian = spec.solver.exact_hessian ? HessianMode::kExact : HessianMode::kLimitedMemory;
+  options.max_iterations = spec.solver.max_iterations;
+  options.tolerance = spec.solver.tolerance;
+  options.constraint_violation_tolerance = spec.solver.constraint_tolerance;
+  options.max_wall_time_s = spec.solver.max_wall_time_s;
+  PlanResult result;
+  result.solve = solve_with_ipopt(problem.nlp(), options, progress);
+  TrajectoryMetadata metadata = metadata_for(model, TrajectoryKind::Plan);
+  metadata.motion_spec_yaml = spec.text;
+  metadata.solver_status = result.solve.ipopt_status;
+  metadata.solver_statistics = {{"iterations", result.solve.iterations},
+                                {"solve_time_s", result.solve.wall_time_s},
+                                {"objective", result.solve.objective},
+                                {"primal_infeasibility", result.solve.primal_infeasibility},
+                                {"variables", problem.nlp().num_variables()},
+                                {"constraints", problem.nlp().num_constraints()},
+                                {"knots", problem.knots().num_knots},
+                                {"planning_bus_voltage_V", voltage}};
+  metadata.notes["planner"] = to_string(spec.planner);
+  metadata.notes["motion"] = spec.name;
+  result.trajectory = problem.to_trajectory(result.solve.x, metadata);
+  return result;
+}
+
+}  // namespace aakd

@@ -1,0 +1,106 @@
+#pragma once
+/// The kino-dynamic (KD) and actuation-aware kino-dynamic (AAKD) trajectory optimisations of the paper
+/// ("Kino-Dynamic Planning"), built on the generic NLP layer (optimizer/).
+///
+/// Decision variables per knot k (one variable set per group, knot-major inside the set):
+///   q_k     (nv)    configuration in a chart around the reference: [δθ (base rotation, body frame, rad),
+///                   p_WB (m, world), joint angles]; the base orientation is R_ref,k · exp(δθ), singularity-free
+///                   through flips because the chart centre follows the reference rotation
+///   v_k     (nv)    [ω_B, v_B, q̇] (base frame)
+///   r, ṙ, r̈ (3 each) CoM position, velocity, acceleration (world)
+///   h, ḣ    (3 each) centroidal angular momentum and its rate (world axes, about the CoM)
+///   c_i, f_i (3 per foot contact) contact positions and forces (world)
+/// Constraint sets (each a class in kd_constraints.cpp): centroidal dynamics, kinematic agreement (r = CoM(q),
+/// c_i = FK_i(q), h = A_CAM(q) v), backward-Euler integration, stationary stance contacts, linearised friction
+/// pyramid, terrain (bounds), terminal set (bounds) and, for AAKD, the actuator envelope on the approximate
+/// torques τ ≈ −Sⱼ Σ J_c,iᵀ f_i with leg Jacobians linearised in hip yaw, hip ab/ad and ankle.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "models/actuators.hpp"
+#include "models/model.hpp"
+#include "optimizer/ipopt_solver.hpp"
+#include "optimizer/nlp_problem.hpp"
+#include "problems/motion_spec.hpp"
+#include "trajectories/trajectory.hpp"
+
+namespace aakd {
+
+/// The contact schedule on the knot grid and the reference motion of the motion selector.
+struct KnotPlan {
+  int num_knots = 0;
+  double dt = 0;
+  std::vector<int> contacts;                  ///< model.contacts indices of the foot contacts (dim n_c)
+  std::vector<int> phase_of_knot;             ///< index into spec.phases; knot k > 0 takes the phase of (t_{k−1}, t_k]
+  std::vector<std::vector<char>> stance;      ///< [k][i]: contact i carries force at knot k
+  // Reference (motion selector): interpolation of the initial and terminal states; also the initial guess.
+  std::vector<VecXd> q_ref;                   ///< dim nq per knot; its base orientation is the chart centre
+  std::vector<VecXd> v_ref;                   ///< dim nv
+  std::vector<Vec3d> com_ref, com_vel_ref, com_acc_ref, h_ref, hdot_ref;
+  std::vector<VecXd> contact_p_ref, contact_f_ref;  ///< dim 3 n_c
+  VecXd q_initial;                            ///< standing on the terrain, dim nq
+  Mat3d R_terminal;                           ///< target base orientation at touchdown
+};
+
+/// Builds the schedule and reference; throws InputError when the spec does not fit the model (unknown joint or
+/// contact name, a phase layout the selector cannot interpolate).
+KnotPlan make_knot_plan(const Model& model, const MotionSpec& spec);
+
+/// Per leg: the joints from the base to the foot and the foot's contacts (for the AAKD torque map).
+struct LegChain {
+  std::string foot;
+  std::vector<int> joints;         ///< joint indices, base to foot
+  std::vector<char> linearised;    ///< per joint: hip yaw, hip ab/ad and ankle are linearised (paper)
+  std::vector<int> contact_slots;  ///< indices into KnotPlan::contacts
+};
+std::vector<LegChain> leg_chains(const Model& model, const KnotPlan& plan);
+
+/// Handles of the NLP's variable sets (one set per group, knot-major).
+struct KdVariables {
+  VariableId q, v, com, com_vel, com_acc, h, hdot, contact_p, contact_f;
+};
+
+/// The assembled NLP with handles to its variable sets.
+class KdProblem {
+ public:
+  /// `actuators` (and `bus_voltage_V`) are used for AAKD; pass nullptr for KD.
+  KdProblem(const Model& model, const MotionSpec& spec, const JointActuatorModel* actuators, double bus_voltage_V);
+
+  Problem& nlp() { return nlp_; }
+  const Problem& nlp() const { return nlp_; }
+  const KnotPlan& knots() const { return plan_; }
+  const std::vector<LegChain>& legs() const { return legs_; }
+
+  const KdVariables& ids() const { return ids_; }
+
+  /// The configuration (dim nq) of knot k from the chart coordinates x_q (dim nv).
+  VecXd configuration(int k, const Eigen::Ref<const VecXd>& x_q) const;
+
+  /// The approximate (paper eq. τ ≈ −Sⱼ Σ Jᵀ f, linearised) leg joint torques at knot k for chart coordinates x_q and
+  /// the contact forces (dim 3 n_c); joints not on a leg get 0. dim n.
+  VecXd approximate_torques(int k, const VecXd& x_q, const VecXd& forces) const;
+
+  /// A trajectory of the solution (or any point x): one sample per knot.
+  Trajectory to_trajectory(const Eigen::VectorXd& x, const TrajectoryMetadata& metadata) const;
+
+ private:
+  const Model& model_;
+  const MotionSpec& spec_;
+  KnotPlan plan_;
+  std::vector<LegChain> legs_;
+  Problem nlp_;
+  KdVariables ids_;
+};
+
+struct PlanResult {
+  SolveResult solve;
+  Trajectory trajectory;   ///< filled when the solve succeeded
+  double max_torque_violation_Nm = 0;  ///< AAKD-approximate torques against the linear envelope, at the solution
+};
+
+/// Solves the spec's planning problem. `progress` is called once per Ipopt iteration.
+PlanResult plan_motion(const Model& model, const MotionSpec& spec, const ActuatorSet& actuators,
+                       const ProgressCallback& progress = {});
+
+}  // namespace aakd

@@ -1,0 +1,85 @@
+#pragma once
+/// A motion spec (YAML, format "aakd-motion/1"; schema in docs/motion-spec.md): the robot, the contact schedule,
+/// the initial posture, the terminal set, terrain, weights and solver options of one AAKD/KD planning problem.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "models/spatial.hpp"
+#include "models/terrain.hpp"
+
+namespace aakd {
+
+enum class PlannerKind { KD, AAKD };
+const char* to_string(PlannerKind kind);
+
+struct PhaseSpec {
+  std::string name;                    ///< e.g. "takeoff", "flight"
+  double duration_s = 0;
+  std::vector<std::string> contacts;   ///< foot contacts in stance during the phase (empty: flight)
+};
+
+/// Weights of the reference-tracking cost Σ_k ‖X_k − X_ref,k‖²_Q, one per variable group (units: 1/unit²).
+struct TrackingWeights {
+  double base_position = 10;
+  double base_orientation = 10;
+  double joint_position = 1;
+  double base_velocity = 0.01;
+  double joint_velocity = 0.01;
+  double com_position = 10;
+  double com_velocity = 0.1;
+  double com_acceleration = 1e-4;
+  double angular_momentum = 0.01;
+  double angular_momentum_rate = 1e-4;
+  double contact_position = 1;
+  double contact_force = 1e-5;
+};
+
+struct PlannerSolverOptions {
+  int max_iterations = 500;
+  double tolerance = 1e-4;                 ///< Ipopt scaled NLP error
+  double constraint_tolerance = 1e-4;      ///< absolute, in constraint units
+  double max_wall_time_s = 120;
+  bool exact_hessian = false;              ///< the constraints provide no Hessians: limited-memory is the default
+};
+
+struct MotionSpec {
+  std::filesystem::path file;              ///< where it was read from ("" for text specs)
+  std::string text;                        ///< the YAML text (recorded in the plan's metadata)
+  std::string name;
+  std::filesystem::path robot;             ///< robot URDF, resolved against the spec's folder
+  PlannerKind planner = PlannerKind::AAKD;
+  double knot_dt_s = 0.025;                ///< knot spacing (s)
+  std::vector<PhaseSpec> phases;
+
+  // Initial state: standing still on the terrain.
+  Eigen::Vector2d initial_base_xy = Eigen::Vector2d::Zero();  ///< m, world
+  double initial_base_yaw = 0;                                ///< rad
+  std::map<std::string, double> initial_posture;              ///< rad, joints not named are 0
+
+  // Terminal set, at touchdown (the last knot).
+  Vec3d rotation_axis_W = Vec3d::UnitY();  ///< unit axis of the net rotation, world
+  double rotation_angle = 0;               ///< rad, net rotation about rotation_axis_W from the initial orientation
+  double orientation_tolerance = 0.1;      ///< rad, |log(R_target⁻¹ R)| per component
+  Eigen::Vector2d displacement_xy = Eigen::Vector2d::Zero();  ///< m, CoM xy displacement at touchdown
+  double displacement_tolerance = 0.05;    ///< m, per axis
+  std::map<std::string, double> landing_posture;  ///< rad, joints not named take their initial value
+  double posture_tolerance = 0.2;          ///< rad, per joint at touchdown
+
+  Terrain terrain;
+  double friction_margin = 1.0 / 1.41421356237;  ///< planner μ = terrain μ × margin (inscribed pyramid)
+  double planning_bus_voltage_V = 0;       ///< bus voltage for the AAKD envelope; 0 = the battery's open circuit
+  TrackingWeights weights;
+  PlannerSolverOptions solver;
+
+  double total_duration() const;
+  int num_knots() const;                   ///< knots at 0, dt, ..., total (the last at touchdown)
+};
+
+/// Reads and validates a motion spec; throws InputError naming the file, line and field.
+MotionSpec load_motion_spec(const std::filesystem::path& path);
+/// From YAML text; `name` stands for the file, `base_dir` resolves the robot path.
+MotionSpec parse_motion_spec(const std::string& text, const std::string& name, const std::filesystem::path& base);
+
+}  // namespace aakd

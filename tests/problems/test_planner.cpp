@@ -1,0 +1,122 @@
+// The KD/AAKD formulation: every term's derivatives against finite differences, spec validation, and (e2e) that a
+// solved plan satisfies the centroidal dynamics and contact constraints when re-evaluated with the dynamics library
+// directly, independently of the NLP.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "models/dynamics.hpp"
+#include "models/error.hpp"
+#include "models/io.hpp"
+#include "models/urdf_loader.hpp"
+#include "optimizer/derivative_check.hpp"
+#include "problems/kd_problem.hpp"
+
+namespace aakd {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::filesystem::path kSource(AAKD_SOURCE_DIR);
+const std::filesystem::path kMotions = kSource / "problems/motions";
+const std::filesystem::path kRobot = kSource / "models/robots/mit_humanoid.urdf";
+
+/// A short flip (3 stance + 2 flight knot intervals) keeps the finite-difference check to a few seconds.
+MotionSpec short_spec(const std::string& planner) {
+  std::string text = read_text_file(kMotions / "frontflip.yaml");
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  };
+  replace("duration_s: 0.35", "duration_s: 0.075");
+  replace("duration_s: 0.45", "duration_s: 0.05");
+  replace("planner: aakd", "planner: " + planner);
+  return parse_motion_spec(text, "short_flip.yaml", kMotions);
+}
+
+class Formulation : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Formulation, EveryTermMatchesFiniteDifferences) {
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  const MotionSpec spec = short_spec(GetParam());
+  KdProblem problem(model, spec, spec.planner == PlannerKind::AAKD ? &actuators : nullptr,
+                    set.battery.open_circuit_voltage_V);
+  // A random point near the reference: derivatives must hold everywhere, not only at the initial guess.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.05);
+  VecXd x = problem.nlp().initial_point();
+  for (int i = 0; i < x.size(); ++i) x[i] += noise(rng) * (1 + 0.01 * std::abs(x[i]));
+  DerivativeCheckOptions options;
+  options.check_hessians = false;  // the nonlinear constraints provide no Hessian (limited-memory solves)
+  const auto reports = check_derivatives(problem.nlp(), x, options);
+  EXPECT_GE(reports.size(), GetParam() == "aakd" ? 7u : 6u);
+  for (const DerivativeReport& r : reports) EXPECT_TRUE(r.passed()) << r.summary();
+}
+
+INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd"));
+
+TEST(Formulation, LinearisedTorquesEqualExactContactTorquesAtTheReference) {
+  // At the linearisation point the paper's approximation is exactly −Jᵀf of the leg joints.
+  const Model model = load_model(kRobot);
+  const MotionSpec spec = short_spec("kd");
+  KdProblem problem(model, spec, nullptr, 60);
+  const int k = 1;
+  const KnotPlan& plan = problem.knots();
+  VecXd x_q(model.nv);
+  x_q << Vec3d::Zero(), plan.q_ref[k].head<3>(), plan.q_ref[k].tail(model.n_joints);
+  const VecXd f = plan.contact_f_ref[k];
+  const VecXd tau = problem.approximate_torques(k, x_q, f);
+  Data<double> data(model);
+  const VecXd q = problem.configuration(k, x_q);
+  forward_kinematics(model, data, q);
+  VecXd expected = VecXd::Zero(model.nv);
+  for (std::size_t i = 0; i < plan.contacts.size(); ++i) {
+    const ContactPoint& c = model.contacts[plan.contacts[i]];
+    Mat3X<double> J;
+    point_jacobian(model, data, c.body, c.p_B, J);
+    expected -= J.transpose() * f.segment<3>(3 * static_cast<long>(i));
+  }
+  for (const LegChain& leg : problem.legs()) {
+    for (int j : leg.joints) EXPECT_NEAR(tau[j], expected[6 + j], 1e-9) << model.joint_names[j];
+  }
+}
+
+TEST(MotionSpecFile, ShippedMotionsLoad) {
+  for (const char* name : {"frontflip", "backflip", "spin180", "forward_jump", "lateral_jump"}) {
+    const MotionSpec spec = load_motion_spec(kMotions / (std::string(name) + ".yaml"));
+    EXPECT_EQ(spec.name, name);
+    EXPECT_EQ(spec.planner, PlannerKind::AAKD);
+    EXPECT_GT(spec.num_knots(), 10);
+  }
+}
+
+void expect_spec_error(const std::string& from, const std::string& to, const std::vector<std::string>& parts) {
+  std::string text = read_text_file(kMotions / "frontflip.yaml");
+  const auto at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), to);
+  try {
+    const Model model = load_model(kRobot);
+    make_knot_plan(model, parse_motion_spec(text, "bad.yaml", kMotions));
+    FAIL() << "no error for " << to;
+  } catch (const InputError& e) {
+    for (const auto& p : parts) EXPECT_THAT(e.what(), HasSubstr(p));
+  }
+}
+
+TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
+  expect_spec_error("knot_dt_s: 0.025", "knot_dt_s: 0.025\nspeed: 3", {"bad.yaml:", "unknown field 'speed'"});
+  expect_spec_error("planner: aakd", "planner: fast", {"bad.yaml:", "planner", "'kd' or 'aakd'"});
+  expect_spec_error("duration_s: 0.35", "duration_s: 0.34", {"phases[0].duration_s", "multiple of knot_dt_s"});
+  expect_spec_error("right_knee: 1.0", "right_knees: 1.0", {"initial.posture.right_knees", "no such joint"});
+  expect_spec_error("right_knee: 1.0", "right_knee: 3.5", {"right_knee", "outside the joint range"});
+  expect_spec_error("contacts: [right_toe,", "contacts: [right_thumb,", {"'right_thumb' is not a foot contact"});
+  expect_spec_error("angle_deg: 360", "angle_deg: full", {"bad.yaml:", "angle_deg", "expected a number"});
+}
+
+}  // namespace
+}  // namespace aakd
