@@ -70,8 +70,7 @@ DenseQpSolver::DenseQpSolver(int max_variables, int max_equalities, int max_ineq
     : settings_(settings),
       max_n_(max_variables),
       max_eq_(max_equalities),
-      max_in_(max_inequalities),
-      ldlt_(std::max(1, max_variables)) {
+      max_in_(max_inequalities) {
   if (max_variables < 1 || max_equalities < 0 || max_inequalities < 0) {
     throw InputError("DenseQpSolver: sizes: expected n >= 1, m_eq >= 0, m_in >= 0, got " +
                      std::to_string(max_variables) + ", " + std::to_string(max_equalities) + ", " +
@@ -156,10 +155,12 @@ const DenseQpResult& DenseQpSolver::solve_impl(const DenseQpView& qp, const Eige
   }
   if (!strictly_convex) {
     // Semidefinite or indefinite: the pivoted LDLT gives the inertia (allocation-free for the construction size).
-    ldlt_.compute(qp.H.selfadjointView<Eigen::Lower>());
-    const auto D = ldlt_.vectorD();
+    // A local LDLT (allocating; this path is off the hot path): Eigen's sized LDLT constructor leaves members
+    // uninitialised, which UBSan reports when they are read.
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(qp.H.selfadjointView<Eigen::Lower>());
+    const auto D = ldlt.vectorD();
     const double scale = std::max(1.0, D.cwiseAbs().maxCoeff());
-    if (ldlt_.info() != Eigen::Success || !D.allFinite()) {
+    if (ldlt.info() != Eigen::Success || !D.allFinite()) {
       write_result(qp, QpStatus::NumericalError);
       return result_;
     }

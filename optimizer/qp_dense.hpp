@@ -143,7 +143,6 @@ class DenseQpSolver {
   DenseQpSettings settings_;
   int max_n_, max_eq_, max_in_;
   int n_ = 0, q_ = 0;  // current problem size, active-set size
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_;  // inertia check, semidefinite path only
   Eigen::MatrixXd H_work_, J_, R_;
   Eigen::VectorXd x_, g_eff_, normal_, d_, z_, r_, u_, slack_, row_norm_, x_prev_, step_, step_prev_;
   std::vector<ActiveEntry> active_;
