@@ -23,8 +23,10 @@ using testing::without_rotors;
 constexpr int kStates = 120;
 /// Both sides compute the same quantities in double precision by different recursions (MuJoCo: com-based
 /// cdof/cinert, ours: body-frame Featherstone), with O(nv) operations per entry on O(1–10) values: the rounding
-/// difference is O(1e-14) relative. 1e-9 relative is the bar and leaves five orders of margin, while any
-/// convention or modelling error (a wrong sign, a dropped ω × v term, a misplaced inertia) shows at O(1e-3) or more.
+/// difference is O(1e-14) relative (measured: 1e-16 to 2e-14). 1e-9 relative is the bar and leaves five
+/// orders of margin, while a convention or modelling error (a wrong sign, a dropped ω × v term, a misplaced inertia)
+/// shows at O(1e-3) or more. It is tight enough to see MuJoCo's own iterative diagonalisation of the URDF inertias
+/// (4e-8 relative on the torso, up to 1.2e-9 in inverse dynamics) until the helper handed it principal axes.
 constexpr double kRelTol = 1e-9;
 /// Spread of the random velocities (rad/s and m/s) and accelerations (rad/s², m/s²).
 constexpr double kVelocitySpread = 3.0;
