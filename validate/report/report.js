@@ -440,7 +440,7 @@
     const box = plotBox(grid, title);
     box.append(el('div', {class: 'empty', text: title + ': ' + why}));
   }
-  function timeChart(grid, title, yLabel, datasets) {
+  function timeChart(grid, title, yLabel, datasets, legend = true) {
     const box = plotBox(grid, title);
     const canvas = el('canvas', {});
     box.append(canvas);
@@ -452,7 +452,7 @@
         scales: {x: {type: 'linear', min: tMin, max: tMax, title: {display: true, text: 't (s)'}},
                  y: {title: {display: true, text: yLabel}}},
         plugins: {title: {display: true, text: title}, aakdTime: {phases: main.phase_spans, cursor: true},
-                  tooltip: {enabled: false}},
+                  tooltip: {enabled: false}, legend: {display: legend, labels: {filter: (item) => item.text !== ''}}},
       },
     });
     charts.push(chart);
@@ -462,12 +462,23 @@
   const dash = [5, 3];
   const trajColour = (i) => TRAJ_COLOURS[i % TRAJ_COLOURS.length];
 
+  function trajectoryKey() {  // the joint plots have no legend of their own
+    const key = el('div', {class: 'key'});
+    trajs.forEach((t, i) => key.append(el('span', {class: 'swatch', style: 'background:' + trajColour(i)}), t.label + '   '));
+    key.append(el('span', {class: 'swatch', style: 'background:#555'}), 'envelope at the open-circuit voltage   ');
+    key.append(el('span', {class: 'swatch', style: 'background:#b3261e'}), 'at the lowest bus voltage (torque-speed plane)');
+    key.append(el('span', {text: '   · shaded bands: phases of ' + main.label + ' (' +
+      main.phase_spans.map((p) => p.name).join(', ') + ')'}));
+    return key;
+  }
+
   function buildPlots(container) {
     const joints = data.robot.joints;
     const multi = trajs.length > 1;
 
     container.append(el('h2', {text: 'Joint torques and the actuator envelope (dashed: the admissible torque at the ' +
       'sample\'s speed and bus voltage)'}));
+    container.append(trajectoryKey());
     const torqueGrid = el('div', {class: 'grid joints'});
     container.append(torqueGrid);
     joints.forEach((joint, j) => {
@@ -481,12 +492,12 @@
         }
       });
       if (!ds.length) { emptyPlot(torqueGrid, joint, 'no torque channel'); return; }
-      const chart = timeChart(torqueGrid, joint, 'τ (N·m)', ds);
-      chart.options.plugins.legend.labels.filter = (item) => item.text !== '';
+      timeChart(torqueGrid, joint, 'τ (N·m)', ds, false);
     });
 
     container.append(el('h2', {text: 'Torque-speed plane per joint (lines: envelope at the open-circuit and the lowest ' +
       'bus voltage; dot: the replay time)'}));
+    container.append(trajectoryKey());
     const planeGrid = el('div', {class: 'grid joints'});
     container.append(planeGrid);
     joints.forEach((joint, j) => {
@@ -519,8 +530,7 @@
         options: {parsing: false, maintainAspectRatio: false,
                   scales: {x: {type: 'linear', title: {display: true, text: 'q̇ (rad/s)'}},
                            y: {title: {display: true, text: 'τ (N·m)'}}},
-                  plugins: {title: {display: true, text: joint}, tooltip: {enabled: false},
-                            legend: {labels: {filter: (item) => item.text !== ''}}}},
+                  plugins: {title: {display: true, text: joint}, tooltip: {enabled: false}, legend: {display: false}}},
       });
       charts.push(chart);
       clock.listeners.push((t) => {
