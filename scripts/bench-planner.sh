@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Solve time of the five shipped motions with KD and AAKD, beside the paper's Table III, in one run.
+# Usage: scripts/bench-planner.sh [REPEATS]   (default 3; prints a Markdown table of medians)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+repeats=${1:-3}
+aakd=build/cli/aakd
+[ -x "$aakd" ] || { echo "bench-planner: build first (scripts/build.sh)" >&2; exit 2; }
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+for motion in spin180 forward_jump lateral_jump frontflip backflip; do
+  for planner in kd aakd; do
+    for r in $(seq "$repeats"); do
+      "$aakd" plan "problems/motions/$motion.yaml" --planner "$planner" --quiet --json \
+        -o "$out/$motion-$planner.csv" > "$out/$motion-$planner-$r.json" || true
+    done
+  done
+done
+/usr/bin/python3 - "$out" "$repeats" <<'PY'
+import json, statistics, sys, platform
+out, repeats = sys.argv[1], int(sys.argv[2])
+paper = {"spin180": (4.09, 4.67), "forward_jump": (2.43, 3.10), "lateral_jump": (2.98, 3.24),
+         "frontflip": (3.35, 5.29), "backflip": (6.51, 8.77)}
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+print(f"machine: {cpu}, {len([l for l in open('/proc/cpuinfo') if l.startswith('processor')])} cores; "
+      f"median of {repeats} solves each")
+print()
+print("| motion | KD (s) | KD iters | AAKD (s) | AAKD iters | AAKD / KD | paper KD | paper AAKD |")
+print("|---|---|---|---|---|---|---|---|")
+for motion, (pkd, paakd) in paper.items():
+    row = {}
+    for planner in ("kd", "aakd"):
+        runs = [json.load(open(f"{out}/{motion}-{planner}-{r}.json")) for r in range(1, repeats + 1)]
+        ok = all(r["succeeded"] for r in runs)
+        t = statistics.median(r["solve_time_s"] for r in runs)
+        it = statistics.median(r["iterations"] for r in runs)
+        row[planner] = (t, it, ok)
+    kd, aakd = row["kd"], row["aakd"]
+    mark = lambda r: f"{r[0]:.2f}" + ("" if r[2] else " (failed)")
+    print(f"| {motion} | {mark(kd)} | {kd[1]:.0f} | {mark(aakd)} | {aakd[1]:.0f} | "
+          f"{aakd[0] / kd[0]:.2f} | {pkd} | {paakd} |")
+PY
