@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   aakd::cli::add_model_verb(app, exit_code);
   aakd::cli::add_dyno_verb(app, exit_code);
   aakd::cli::add_fit_verb(app, exit_code);
+  aakd::cli::add_report_verb(app, exit_code);
   aakd::cli::add_simulate_verb(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -179,7 +179,7 @@
     const mid = main.frames.com[Math.floor(main.frames.com.length / 2)];
     const controls = new THREE.OrbitControls(camera, canvas);
     controls.target.set(mid[0], mid[1], Math.max(mid[2], ground + 0.3));
-    camera.position.set(mid[0] + 1.6, mid[1] - 2.6, mid[2] + 0.9);
+    camera.position.set(mid[0] + 0.7, mid[1] - 2.4, mid[2] + 0.5);  // mostly from the side: flips turn about y
     controls.update();
 
     function resize() {
@@ -274,6 +274,10 @@
       contacts.push(s);
       const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 0, 1), new THREE.Vector3(), 0.1, ghost ? tint.getHex() : 0xe76f51,
                                           0.04, 0.025);
+      // Drawn over everything: a ground force points up into the foot that would otherwise hide it.
+      arrow.line.material.depthTest = false;
+      arrow.cone.material.depthTest = false;
+      arrow.renderOrder = 10;
       root.add(arrow);
       arrows.push(arrow);
     }
@@ -286,6 +290,10 @@
     dropGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(6), 3));
     const drop = new THREE.Line(dropGeometry, new THREE.LineDashedMaterial({color: 0x333333, dashSize: 0.03, gapSize: 0.02}));
     root.add(drop);
+
+    // The CoM path over the whole trajectory.
+    const path = new THREE.BufferGeometry().setFromPoints(frames.com.map((c) => new THREE.Vector3(c[0], c[1], c[2])));
+    root.add(new THREE.Line(path, new THREE.LineBasicMaterial({color: ghost ? tint : 0xb08900})));
 
     const dir = new THREE.Vector3();
     function update(t) {
@@ -384,7 +392,7 @@
         TRAJ_COLOURS[i % TRAJ_COLOURS.length]}), t.label + (i === 0 ? ' (solid)' : ' (ghost)'))));
     });
     legend.append(el('div', {text: 'Red dots: contact points in contact (grey: not). Orange arrows: contact forces (' +
-      (1 / FORCE_SCALE_M_PER_N / 1000).toFixed(2) + ' kN per metre). Yellow ball: CoM, with its ground projection.'}));
+      (1 / FORCE_SCALE_M_PER_N / 1000).toFixed(2) + ' kN per metre). Yellow ball: CoM, with its ground projection and its path.'}));
     legend.append(el('div', {text: 'Drag to orbit, wheel to zoom, right-drag to pan.'}));
     container.append(legend);
   }

@@ -82,6 +82,11 @@ void write_report(std::span<const std::filesystem::path> trajectory_files, const
   for (const std::filesystem::path& file : trajectory_files) {
     trajectories.push_back({file.filename().string(), file.string(), read_trajectory(file, robot.model)});
   }
+  write_report(trajectories, robot, options, out);
+}
+
+void write_report(std::span<const ReportTrajectory> trajectories, const ReportRobot& robot,
+                  const ReportOptions& options, const std::filesystem::path& out) {
   write_file_atomically(out, render_report_html(trajectories, robot, options));
 }
 

@@ -80,5 +80,8 @@ std::string render_report_html(std::span<const ReportTrajectory> trajectories, c
 /// naming it), renders the page and writes it atomically to `out`. Labels are the file names.
 void write_report(std::span<const std::filesystem::path> trajectory_files, const ReportRobot& robot,
                   const ReportOptions& options, const std::filesystem::path& out);
+/// The same for trajectories in memory (a plan just solved, a log just recorded).
+void write_report(std::span<const ReportTrajectory> trajectories, const ReportRobot& robot,
+                  const ReportOptions& options, const std::filesystem::path& out);
 
 }  // namespace aakd
