@@ -6,6 +6,7 @@
 // docs/simulator.md. Counter "x_realtime" is simulated seconds per wall second.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <regex>
 
 #include "executor/sim/simulator.hpp"
@@ -29,6 +30,8 @@ constexpr double kHoldKd = 4;     ///< N·m·s/rad
 constexpr int kSettleSteps = 1000;  ///< 1 s to land and settle before timing
 constexpr double kFootClearance_m = 0.002;
 constexpr double kFlightHeight_m = 100;
+/// Flights restart from the top every so many steps (untimed), so that the robot never reaches the floor.
+constexpr int kFlightResetSteps = 500;
 
 const std::string& urdf_path() {
   static const std::string path = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
@@ -65,26 +68,36 @@ void report_rate(benchmark::State& state) {
                                                     benchmark::Counter::kIsRate);
 }
 
-void run_ours(benchmark::State& state, double height_offset) {
+void run_ours(benchmark::State& state, bool flying) {
   const Setup& s = setup();
   SimConfig config;
   config.time_step_s = kTimeStep_s;
   Simulator sim(s.model, s.actuators, config);
   VecXd q = s.q_standing;
-  q[2] += height_offset;
-  sim.reset(q, VecXd::Zero(s.model.nv));
-  for (int k = 0; k < kSettleSteps; ++k) sim.step(s.hold);
+  if (flying) q[2] += kFlightHeight_m;
+  const VecXd v0 = VecXd::Zero(s.model.nv);
+  sim.reset(q, v0);
+  for (int k = 0; k < kSettleSteps && !flying; ++k) sim.step(s.hold);
+  long long steps = 0, sweeps = 0;
   for (auto _ : state) {
+    if (flying && steps % kFlightResetSteps == 0) {
+      state.PauseTiming();
+      sim.reset(q, v0);
+      state.ResumeTiming();
+    }
     sim.step(s.hold);
+    sweeps += sim.report().solver.iterations;
+    ++steps;
     benchmark::DoNotOptimize(sim.q().data());
   }
   state.counters["active_contacts"] = sim.report().active_contacts;
   state.counters["rows"] = sim.report().constraint_rows;
+  state.counters["pgs_sweeps"] = static_cast<double>(sweeps) / std::max(1LL, steps);
   report_rate(state);
 }
 
-void BM_OursStanding(benchmark::State& state) { run_ours(state, 0); }
-void BM_OursFlying(benchmark::State& state) { run_ours(state, kFlightHeight_m); }
+void BM_OursStanding(benchmark::State& state) { run_ours(state, false); }
+void BM_OursFlying(benchmark::State& state) { run_ours(state, true); }
 BENCHMARK(BM_OursStanding);
 BENCHMARK(BM_OursFlying);
 
@@ -110,8 +123,10 @@ std::string with_floor_and_contact_spheres(std::string xml, const Model& model) 
 struct MujocoSim {
   mjModel* m = nullptr;
   mjData* d = nullptr;
+  int base_q = 0;
   std::vector<int> qpos, dof;
   std::vector<double> q_hold;
+  std::vector<double> qpos0;  ///< start state (qpos)
   ~MujocoSim() {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
@@ -151,7 +166,11 @@ void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
   sim.m->opt.disableflags = contacts ? 0 : (mjDSBL_CONSTRAINT | mjDSBL_PASSIVE);
   sim.d = mj_makeData(sim.m);
   const int free_joint = mj_name2id(sim.m, mjOBJ_JOINT, "aakd_floating_base");
-  const int base_q = free_joint >= 0 ? sim.m->jnt_qposadr[free_joint] : 0;
+  if (free_joint < 0) {
+    error = "MuJoCo model lost the floating joint";
+    return;
+  }
+  const int base_q = sim.base_q = sim.m->jnt_qposadr[free_joint];
   for (int i = 0; i < 7; ++i) sim.d->qpos[base_q + i] = s.q_standing[i];
   for (int j = 0; j < s.model.n_joints; ++j) {
     const int id = mj_name2id(sim.m, mjOBJ_JOINT, s.model.joint_names[j].c_str());
@@ -161,10 +180,14 @@ void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
     }
     sim.qpos.push_back(sim.m->jnt_qposadr[id]);
     sim.dof.push_back(sim.m->jnt_dofadr[id]);
+    // MuJoCo's nearest rotor model: the reflected rotor inertia N² I_rotor as armature (no gyroscopic coupling).
+    const JointDrive& drive = s.model.drive[j];
+    sim.m->dof_armature[sim.dof.back()] = drive.gear_ratio * drive.gear_ratio * drive.rotor_inertia_spin;
     sim.q_hold.push_back(s.q_standing[Model::q_index(j)]);
     sim.d->qpos[sim.qpos.back()] = sim.q_hold.back();
   }
   if (!contacts) sim.d->qpos[base_q + 2] += kFlightHeight_m;
+  sim.qpos0.assign(sim.d->qpos, sim.d->qpos + sim.m->nq);
 }
 
 void run_mujoco(benchmark::State& state, bool contacts) {
@@ -175,16 +198,24 @@ void run_mujoco(benchmark::State& state, bool contacts) {
     state.SkipWithError(error.c_str());
     return;
   }
-  for (int k = 0; k < kSettleSteps; ++k) {
+  for (int k = 0; k < kSettleSteps && contacts; ++k) {
     sim.pd();
     mj_step(sim.m, sim.d);
   }
+  long long steps = 0;
   for (auto _ : state) {
+    if (!contacts && steps % kFlightResetSteps == 0) {
+      state.PauseTiming();
+      mj_resetData(sim.m, sim.d);
+      std::copy(sim.qpos0.begin(), sim.qpos0.end(), sim.d->qpos);
+      state.ResumeTiming();
+    }
     sim.pd();
     mj_step(sim.m, sim.d);
+    ++steps;
   }
   state.counters["active_contacts"] = sim.d->ncon;
-  state.counters["base_z"] = sim.d->qpos[2];
+  state.counters["base_z"] = sim.d->qpos[sim.base_q + 2];
   report_rate(state);
 }
 

@@ -47,6 +47,9 @@ TrajectoryMetadata log_metadata(const Simulator& sim, const std::string& produce
   m.phase_names = {"sim"};
   m.producer = producer;
   m.notes = notes;
+  m.notes["tau"] = "torque each simulated actuator delivered to its joint: motor torque after the torque-speed "
+                   "envelope at the bus voltage, plus joint friction (act/tau_motor + act/tau_friction)";
+  m.notes["time_step_s"] = std::to_string(sim.time_step());
   auto add = [&](std::string name, std::string unit, std::string description) {
     m.extra_channels.push_back({std::move(name), std::move(unit), std::move(description)});
   };

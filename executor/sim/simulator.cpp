@@ -57,6 +57,7 @@ Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig
   tau_ = VecXd::Zero(model_.nv);
   v_free_ = VecXd::Zero(model_.nv);
   v_next_ = VecXd::Zero(model_.nv);
+  dv_ = VecXd::Zero(model_.nv);
   J_point_ = Mat3X<double>::Zero(3, model_.nv);
   warm_contact_.assign(nc, Vec3d::Zero());
   warm_friction_ = VecXd::Zero(n);
@@ -81,6 +82,7 @@ void Simulator::reset(const VecXd& q, const VecXd& v, double time_s) {
   v_ = v;
   time_ = time_s;
   bus_voltage_ = actuators_.battery().open_circuit_voltage_V;
+  report_.bus_voltage_V = bus_voltage_;
   for (Vec3d& w : warm_contact_) w.setZero();
   warm_friction_.setZero();
   warm_lower_.setZero();
@@ -233,20 +235,28 @@ void Simulator::step(std::span<const JointCommand> commands) {
   llt_.compute(data_.M);
   AAKD_DEMAND(llt_.info() == Eigen::Success, "mass matrix is not positive definite");
   rnea(model_, data_, q_, v_, zero_nv_);
-  v_free_ = v_ + dt * llt_.solve(tau_ - data_.tau);
+  // In place, so that the step allocates nothing while the number of constraint rows stays the same.
+  tau_ -= data_.tau;
+  llt_.solveInPlace(tau_);
+  v_free_ = v_ + dt * tau_;
 
   build_constraints();
   const int m = problem_.rows();
   v_next_ = v_free_;
   if (m > 0) {
     // G = J M⁻¹ Jᵀ = (L⁻¹Jᵀ)ᵀ (L⁻¹Jᵀ): one triangular solve with m right-hand sides and a symmetric product.
-    L_inv_Jt_ = llt_.matrixL().solve(J_.transpose());
-    problem_.G.noalias() = L_inv_Jt_.transpose() * L_inv_Jt_;
+    L_inv_Jt_ = J_.transpose();
+    llt_.matrixL().solveInPlace(L_inv_Jt_);
+    problem_.G.setZero();
+    problem_.G.selfadjointView<Eigen::Lower>().rankUpdate(L_inv_Jt_.transpose());
+    problem_.G.triangularView<Eigen::StrictlyUpper>() = problem_.G.transpose();
     problem_.b.noalias() = J_ * v_free_;
     problem_.b -= target_;
     report_.solver = solve_pgs(problem_, PgsSettings{config_.contact.max_iterations, config_.contact.tolerance_Ns},
                                lambda_);
-    v_next_ += llt_.solve(J_.transpose() * lambda_);
+    dv_.noalias() = J_.transpose() * lambda_;
+    llt_.solveInPlace(dv_);
+    v_next_ += dv_;
   } else {
     report_.solver = PgsResult{0, 0, true};
   }

@@ -94,7 +94,7 @@ class Simulator {
   // Workspaces (preallocated; resized only when the number of constraint rows changes).
   Data<double> data_;
   Eigen::LLT<MatXd> llt_;
-  VecXd zero_nv_, tau_, v_free_, v_next_;
+  VecXd zero_nv_, tau_, v_free_, v_next_, dv_;
   Mat3X<double> J_point_;
   MatXd J_;        ///< rows × nv constraint Jacobian
   MatXd L_inv_Jt_; ///< L⁻¹ Jᵀ (M = L Lᵀ), nv × rows

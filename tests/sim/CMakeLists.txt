@@ -5,3 +5,4 @@ if(TARGET mujoco::mujoco)
   aakd_test(test_sim_mujoco SOURCES test_sim_mujoco.cpp ${CMAKE_SOURCE_DIR}/tests/support/mujoco_model.cpp
             LIBS aakd_executor mujoco::mujoco LABELS oracle)
 endif()
+aakd_test(test_sim_log SOURCES test_sim_log.cpp LIBS aakd_executor LABELS unit)

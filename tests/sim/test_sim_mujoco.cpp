@@ -85,9 +85,10 @@ TEST(SimulatorVsMujoco, FreeFlightMatchesOverHalfASecond) {
   // the distance to MuJoCo falls 10× from 1 ms to 0.1 ms (at least 7×); different dynamics (a wrong inertia, a
   // frame error) would leave an error floor that no step size removes.
   EXPECT_GT(error_1ms / error_01ms, 7.0);
-  // Measured 1 ms / 0.1 ms (docs/simulator.md); bounds with margin.
-  EXPECT_LT(error_1ms, 0.1);
-  EXPECT_LT(error_01ms, 0.01);
+  // Measured (docs/simulator.md): 1.39e-2 at 1 ms, 1.39e-3 at 0.1 ms, for a tumble at 3 rad/s with joints at up to
+  // 4 rad/s (0.5 s covers about 1.5 rad of base rotation). Bounds at about 2× that.
+  EXPECT_LT(error_1ms, 3e-2);
+  EXPECT_LT(error_01ms, 3e-3);
 }
 
 }  // namespace
