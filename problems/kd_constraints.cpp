@@ -401,21 +401,22 @@ class ActuatorLimits final : public ConstraintSet {
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
     std::size_t r = 0;
     for (int k : knots_) {
-      VecXd local(n_q + n_f);
-      local.head(n_q) = x[ctx_.vars.q].segment(n_q * k, n_q);
-      local.tail(n_f) = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
+      const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
+      const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
       VecXd tau;
-      MatXd d;
-      jet_jacobian(
-          [&]<class T>(const VecX<T>& in) {
-            return leg_torques<T>(ctx_, legs_, k, VecX<T>(in.head(n_q)), VecX<T>(in.tail(n_f)));
-          },
-          local, tau, d);
+      MatXd d_q;
+      jet_jacobian([&]<class T>(const VecX<T>& in) { return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>()); },
+                   x_q, tau, d_q);
+      // τ is linear in the forces: its force Jacobian is τ of unit forces.
+      MatXd d_f(tau.size(), n_f);
+      for (int c = 0; c < n_f; ++c) {
+        d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)));
+      }
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         const Row& row = rows_[r];
         const int rr = static_cast<int>(r);
-        q.set_block(rr, n_q * k, MatXd(row.envelope_row.a * d.block(row.joint, 0, 1, n_q)));
-        f.set_block(rr, n_f * k, MatXd(row.envelope_row.a * d.block(row.joint, n_q, 1, n_f)));
+        q.set_block(rr, n_q * k, MatXd(row.envelope_row.a * d_q.row(row.joint)));
+        f.set_block(rr, n_f * k, MatXd(row.envelope_row.a * d_f.row(row.joint)));
         if (row.envelope_row.b != 0) v.at(rr, n_q * k + 6 + row.joint) = row.envelope_row.b;
       }
     }

@@ -12,6 +12,13 @@ namespace {
 
 /// CoM rise from the crouched start to takeoff in the reference (m): the legs extend by about this much.
 constexpr double kTakeoffExtension_m = 0.10;
+/// Share of the net rotation the reference makes before takeoff, and its cap (rad): a flip leaves the ground only
+/// slightly rotated.
+constexpr double kTakeoffAngleFraction = 0.1;
+constexpr double kMaxTakeoffAngle_rad = 0.5;
+/// Damped least-squares iterations that keep the reference's stance feet on their footholds.
+constexpr int kStanceIkIterations = 30;
+constexpr double kStanceIkDamping = 1e-4;
 /// Upper bound on one contact's normal force (N): several body weights, far above what the actuators allow.
 constexpr double kMaxNormalForce_N = 2000;
 /// Linearised joints of the paper's leg Jacobian approximation, by joint-name suffix.
@@ -132,11 +139,14 @@ KnotPlan make_knot_plan(const Model& model, const MotionSpec& spec) {
   Vec3d com_to = com0;
   com_to.z() += kTakeoffExtension_m;
   const Vec3d v_to = (com1 - com_to - 0.5 * g * flight_duration * flight_duration) / flight_duration;
-  // Reference rotation angle: uniform angular acceleration in stance to the flight rate, then constant rate.
-  const double flight_rate = spec.rotation_angle / (0.5 * stance_duration + flight_duration);
+  // Reference rotation angle: the feet hold the ground in stance, so the body turns only a little there (quadratic
+  // to the takeoff angle) and the rest at a constant rate in flight.
+  const double takeoff_angle =
+      std::copysign(std::min(kTakeoffAngleFraction * std::abs(spec.rotation_angle), kMaxTakeoffAngle_rad),
+                    spec.rotation_angle);
   auto angle_at = [&](double time) {
-    if (time <= stance_duration) return 0.5 * flight_rate / stance_duration * time * time;
-    return 0.5 * flight_rate * stance_duration + flight_rate * (time - stance_duration);
+    if (time <= stance_duration) return takeoff_angle * (time / stance_duration) * (time / stance_duration);
+    return takeoff_angle + (spec.rotation_angle - takeoff_angle) * (time - stance_duration) / flight_duration;
   };
   const double total = spec.total_duration();
 
@@ -179,6 +189,33 @@ KnotPlan make_knot_plan(const Model& model, const MotionSpec& spec) {
     q.segment<4>(3) = rotation_to_quaternion(R);
     q.tail(model.n_joints) = joints;
     q.head<3>() = c - com_of(model, q);  // base placed so that the CoM is on the reference
+    if (tk <= stance_duration) {
+      // Legs reach the footholds (damped least squares on the joint columns), then the base re-centres the CoM.
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int it = 0; it < kStanceIkIterations; ++it) {
+          forward_kinematics(model, data, q);
+          VecXd error(3 * nc);
+          MatXd J(3 * nc, model.n_joints);
+          for (int i = 0; i < nc; ++i) {
+            const ContactPoint& cp = model.contacts[plan.contacts[i]];
+            Mat3X<double> Jp;
+            point_jacobian(model, data, cp.body, cp.p_B, Jp);
+            error.segment<3>(3 * i) =
+                plan.stance[k][i] ? Vec3d(contacts0.segment<3>(3 * i) - point_position(data, cp.body, cp.p_B))
+                                  : Vec3d::Zero();
+            J.middleRows<3>(3 * i) = plan.stance[k][i] ? MatXd(Jp.rightCols(model.n_joints))
+                                                       : MatXd::Zero(3, model.n_joints);
+          }
+          const MatXd JJt = J * J.transpose() + kStanceIkDamping * MatXd::Identity(3 * nc, 3 * nc);
+          VecXd joints_new = q.tail(model.n_joints) + J.transpose() * JJt.ldlt().solve(error);
+          for (int j = 0; j < model.n_joints; ++j) {
+            joints_new[j] = std::clamp(joints_new[j], model.limits[j].lower, model.limits[j].upper);
+          }
+          q.tail(model.n_joints) = joints_new;
+        }
+        q.head<3>() += c - com_of(model, q);
+      }
+    }
     plan.q_ref[k] = q;
     plan.com_ref[k] = c;
     plan.com_vel_ref[k] = cd;
@@ -407,6 +444,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   options.tolerance = spec.solver.tolerance;
   options.constraint_violation_tolerance = spec.solver.constraint_tolerance;
   options.max_wall_time_s = spec.solver.max_wall_time_s;
+  options.barrier = spec.solver.adaptive_barrier ? BarrierStrategy::kAdaptive : BarrierStrategy::kMonotone;
   PlanResult result;
   result.solve = solve_with_ipopt(problem.nlp(), options, progress);
   TrajectoryMetadata metadata = metadata_for(model, TrajectoryKind::Plan);

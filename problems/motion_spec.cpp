@@ -168,6 +168,11 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
     so.constraint_tolerance = positive(s, "constraint_tolerance", so.constraint_tolerance);
     so.max_wall_time_s = positive(s, "max_wall_time_s", so.max_wall_time_s);
     so.exact_hessian = s.get("exact_hessian", so.exact_hessian);
+    const std::string barrier = s.get<std::string>("barrier", so.adaptive_barrier ? "adaptive" : "monotone");
+    if (barrier != "adaptive" && barrier != "monotone") {
+      throw InputError(s.where("barrier") + "expected 'adaptive' or 'monotone', got '" + barrier + "'");
+    }
+    so.adaptive_barrier = barrier == "adaptive";
     s.finish();
   }
   root.finish();

@@ -42,6 +42,7 @@ struct PlannerSolverOptions {
   double constraint_tolerance = 1e-4;      ///< absolute, in constraint units
   double max_wall_time_s = 120;
   bool exact_hessian = false;              ///< the constraints provide no Hessians: limited-memory is the default
+  bool adaptive_barrier = true;            ///< Ipopt's adaptive μ update (fewer iterations on these problems)
 };
 
 struct MotionSpec {

@@ -1,0 +1,81 @@
+// Every shipped motion converges with AAKD, and the plan satisfies the centroidal dynamics, kinematic agreement,
+// contact and terminal constraints when re-evaluated with the dynamics library directly (not by Ipopt's word).
+#include <gtest/gtest.h>
+
+#include "models/dynamics.hpp"
+#include "models/urdf_loader.hpp"
+#include "problems/kd_problem.hpp"
+
+namespace aakd {
+namespace {
+
+const std::filesystem::path kSource(AAKD_SOURCE_DIR);
+
+// The NLP is solved to an absolute constraint violation of 1e-4 (m, m/s, N·m·s, m/s² per row): re-evaluated
+// residuals may exceed that only by the rounding of the re-evaluation, so 1e-3 bounds them with a 10× margin.
+constexpr double kResidualTol = 1e-3;
+
+class ShippedMotion : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
+  const MotionSpec spec = load_motion_spec(kSource / "problems/motions" / (GetParam() + ".yaml"));
+  const std::filesystem::path actuator_file = default_actuator_file(spec.robot);
+  const Model model = load_model(spec.robot, actuator_file);
+  const ActuatorSet actuators = load_actuator_file(actuator_file);
+  const PlanResult plan = plan_motion(model, spec, actuators);
+  ASSERT_TRUE(plan.solve.succeeded()) << plan.solve.summary();
+  std::cout << GetParam() << ": " << plan.solve.summary() << "\n";
+
+  const Trajectory& t = plan.trajectory;
+  Data<double> data(model);
+  const double mass = model.total_mass();
+  const int nc = t.n_contacts();
+  for (int k = 0; k < t.samples(); ++k) {
+    const VecXd q = t.q.row(k).transpose();
+    const VecXd v = t.v.row(k).transpose();
+    centroidal_dynamics(model, data, q, v);
+    // Kinematic agreement: r = CoM(q), h = A_CAM(q) v, c_i = FK_i(q).
+    EXPECT_LT((data.com - t.com_p_W.row(k).transpose()).norm(), kResidualTol) << "knot " << k;
+    EXPECT_LT((data.h_G.head<3>() - t.h_G.row(k).head<3>().transpose()).norm(), kResidualTol) << "knot " << k;
+    forward_kinematics(model, data, q);
+    Vec3d force = Vec3d::Zero(), moment = Vec3d::Zero();
+    for (int i = 0; i < nc; ++i) {
+      const ContactPoint& c = model.contacts[model.contact_index(t.metadata.contact_names[i])];
+      const Vec3d p = t.contact_p_W.row(k).segment<3>(3 * i).transpose();
+      const Vec3d f = t.contact_f_W.row(k).segment<3>(3 * i).transpose();
+      EXPECT_LT((point_position(data, c.body, c.p_B) - p).norm(), kResidualTol) << c.name << " knot " << k;
+      if (t.contact_active(k, i)) {
+        EXPECT_NEAR(p.z(), spec.terrain.height_at(p.x(), p.y()), kResidualTol) << c.name << " knot " << k;
+        EXPECT_GE(f.z(), -kResidualTol);
+        EXPECT_LE(std::hypot(f.x(), f.y()), spec.terrain.friction * f.z() + kResidualTol) << c.name << " " << k;
+      } else {
+        EXPECT_LT(f.norm(), kResidualTol);
+        EXPECT_GE(p.z(), spec.terrain.height_at(p.x(), p.y()) - kResidualTol);
+      }
+      force += f;
+      moment += (p - t.com_p_W.row(k).transpose()).cross(f);
+    }
+    // Centroidal dynamics: m r̈ = Σ f + m g and ḣ = Σ (c − r) × f.
+    const Vec3d com_acc = t.hdot_G.row(k).tail<3>().transpose() / mass;
+    EXPECT_LT((mass * com_acc - force - mass * model.gravity).norm() / mass, kResidualTol) << "knot " << k;
+    EXPECT_LT((t.hdot_G.row(k).head<3>().transpose() - moment).norm(), kResidualTol) << "knot " << k;
+  }
+  // Terminal set: the net rotation about the spec's axis.
+  const VecXd q0 = t.q.row(0).transpose(), q1 = t.q.row(t.samples() - 1).transpose();
+  const Mat3d R_target = so3_exp<double>(Vec3d(spec.rotation_axis_W * spec.rotation_angle)) * base_rotation<double>(q0);
+  const Vec3d err = so3_log<double>(Mat3d(R_target.transpose() * base_rotation<double>(q1)));
+  EXPECT_LT(err.norm(), std::sqrt(3.0) * spec.orientation_tolerance + kResidualTol);
+  // The base really turned through the angle: integrate the body rates over the plan.
+  double turned = 0;
+  for (int k = 1; k < t.samples(); ++k) {
+    const VecXd qa = t.q.row(k - 1).transpose(), qb = t.q.row(k).transpose();
+    turned += spec.rotation_axis_W.dot(base_rotation<double>(qa) * difference(model, qa, qb).head<3>());
+  }
+  EXPECT_NEAR(turned, spec.rotation_angle, 2 * spec.orientation_tolerance + 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion,
+                         ::testing::Values("frontflip", "backflip", "spin180", "forward_jump", "lateral_jump"));
+
+}  // namespace
+}  // namespace aakd
