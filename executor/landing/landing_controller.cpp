@@ -1,0 +1,258 @@
+#include "executor/landing/landing_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "models/error.hpp"
+#include "trajectories/interpolation.hpp"
+
+namespace aakd {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double elapsed_us(Clock::time_point since) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
+}
+
+std::vector<int> foot_of_points(const Model& model) {
+  std::map<std::string, int> ids;
+  std::vector<int> out;
+  for (int c : model.foot_contacts()) {
+    auto [it, inserted] = ids.emplace(model.contacts[c].foot, static_cast<int>(ids.size()));
+    out.push_back(it->second);
+  }
+  return out;
+}
+
+/// Plan time at which the takeoff ends: the last sample of its first phase (unused without a plan).
+double takeoff_end_of(const Trajectory* plan) {
+  if (plan == nullptr) return -1;
+  for (int k = 1; k < plan->samples(); ++k) {
+    if (plan->phase[k] != plan->phase[0]) return plan->time[k - 1];
+  }
+  return plan->time[plan->samples() - 1];
+}
+
+}  // namespace
+
+LandingTarget landing_target_of(const Trajectory& plan) {
+  AAKD_DEMAND(plan.samples() > 0, "landing_target_of: empty plan");
+  const int last = plan.samples() - 1;
+  LandingTarget target;
+  const int n = plan.n_joints();
+  const VecXd q = plan.q.row(last).transpose();
+  target.joints = q.tail(n);
+  const Vec3d rpy = roll_pitch_yaw_of(base_rotation<double>(q));
+  target.roll_rad = rpy.x();
+  target.pitch_rad = rpy.y();
+  return target;
+}
+
+LandingController::LandingController(const Model& model, const Trajectory* plan, LandingTarget target,
+                                     const Vec3d& p_WB_guess, const Vec3d& v_WB_guess,
+                                     LandingControllerSettings settings)
+    : model_(model),
+      plan_(plan),
+      target_(std::move(target)),
+      settings_(settings),
+      points_(model.foot_contacts()),
+      estimator_(model, settings.estimator),
+      phases_(foot_of_points(model), settings.phases, plan ? ExecutionPhase::Takeoff : ExecutionPhase::Flight,
+              plan ? plan->time[0] : 0.0, takeoff_end_of(plan)),
+      wbic_(model, settings.wbic),
+      mpc_(model.total_mass(), static_cast<int>(model.foot_contacts().size()), settings.mpc),
+      data_(model),
+      p_guess_(p_WB_guess),
+      v_guess_(v_WB_guess) {
+  if (target_.joints.size() != model.n_joints) {
+    throw InputError("landing target: expected " + std::to_string(model.n_joints) + " joint angles, got " +
+                     std::to_string(target_.joints.size()));
+  }
+  for (int c : points_) {
+    int column = -1;
+    if (plan) {
+      const auto& names = plan->metadata.contact_names;
+      const auto it = std::find(names.begin(), names.end(), model.contacts[c].name);
+      if (it != names.end()) column = static_cast<int>(it - names.begin());
+    }
+    plan_contact_of_point_.push_back(column);
+  }
+  mpc_contacts_.assign(points_.size(), false);
+}
+
+void LandingController::start(const SensorReadings& readings) {
+  estimator_.reset(readings, p_guess_, v_guess_);
+  q_ = estimator_.q();
+  v_ = estimator_.v();
+  last_time_s_ = readings.time_s;
+}
+
+void LandingController::update(const SensorReadings& readings, std::span<JointCommand> commands) {
+  AAKD_DEMAND(static_cast<int>(commands.size()) == model_.n_joints, "LandingController: one command per joint");
+  const double t = readings.time_s;
+  const ExecutionPhase before = phases_.phase();
+  phases_.update(t, readings.foot_contact);
+  const ExecutionPhase phase = phases_.phase();
+  if (phase != before) {
+    if (phase == ExecutionPhase::Flight) events_.liftoff_s = t;
+    if (phase == ExecutionPhase::Landing) events_.touchdown_s = t;
+    if (phase == ExecutionPhase::Standing) events_.standing_s = t;
+  }
+
+  const auto estimator_start = Clock::now();
+  estimator_.update(readings, phases_.contacts(), std::max(t - last_time_s_, 0.0));
+  timings_.estimator_us.push_back(elapsed_us(estimator_start));
+  last_time_s_ = t;
+  q_ = estimator_.q();
+  v_ = estimator_.v();
+  if (state_source_) state_source_(q_, v_);
+
+  switch (phase) {
+    case ExecutionPhase::Takeoff: takeoff(t, commands); break;
+    case ExecutionPhase::Flight: flight(t, commands); break;
+    case ExecutionPhase::Landing:
+    case ExecutionPhase::Standing: land(t, commands); break;
+  }
+}
+
+void LandingController::takeoff(double t, std::span<JointCommand> commands) {
+  sample_at(*plan_, t, sample_);
+  const int n = model_.n_joints;
+  const Mat3d R_plan = base_rotation<double>(sample_.q);
+  WbicCommand& cmd = wbic_cmd_;
+  cmd.contacts.clear();
+  std::vector<Vec3d> forces;
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const int column = plan_contact_of_point_[i];
+    const bool active = column < 0 || sample_.contact_active.size() == 0 || sample_.contact_active[column] != 0;
+    if (!active) continue;
+    cmd.contacts.push_back(points_[i]);
+    forces.push_back(column >= 0 && sample_.contact_f_W.size() > 0 ? Vec3d(sample_.contact_f_W.segment<3>(3 * column))
+                                                                    : Vec3d::Zero());
+  }
+  cmd.f_des_W.resize(3, static_cast<int>(forces.size()));
+  for (size_t i = 0; i < forces.size(); ++i) cmd.f_des_W.col(static_cast<int>(i)) = forces[i];
+  cmd.track_orientation = true;
+  cmd.R_WB_des = R_plan;
+  cmd.omega_W_des = sample_.v.size() > 0 ? Vec3d(R_plan * sample_.v.head<3>()) : Vec3d::Zero();
+  cmd.omegadot_W_des.setZero();
+  cmd.track_com = true;
+  cmd.com_W_des = sample_.com_p_W.size() == 3 ? Vec3d(sample_.com_p_W) : center_of_mass(model_, data_, sample_.q);
+  cmd.comdot_W_des = sample_.com_v_W.size() == 3 ? Vec3d(sample_.com_v_W) : Vec3d::Zero();
+  cmd.comddot_W_des.setZero();
+  cmd.track_centroidal = false;
+  cmd.track_posture = true;
+  cmd.q_joint_des = sample_.q.tail(n);
+  cmd.qd_joint_des = sample_.v.size() > 0 ? VecXd(sample_.v.tail(n)) : VecXd::Zero(n);
+  cmd.qdd_joint_des.resize(0);
+  send_wbic(commands);
+}
+
+void LandingController::flight(double t, std::span<JointCommand> commands) {
+  const int n = model_.n_joints;
+  const bool in_plan = plan_ != nullptr && t <= plan_->time[plan_->samples() - 1];
+  if (in_plan) sample_at(*plan_, t, sample_);
+  for (int j = 0; j < n; ++j) {
+    JointCommand& c = commands[static_cast<size_t>(j)];
+    c.tau_ff = 0;  // in free fall the joints carry no gravity load
+    c.q_des = in_plan ? sample_.q[Model::q_index(j)] : target_.joints[j];
+    c.qd_des = in_plan && sample_.v.size() > 0 ? sample_.v[Model::v_index(j)] : 0.0;
+    c.kp = settings_.flight_kp;
+    c.kd = settings_.flight_kd;
+  }
+}
+
+Vec12d LandingController::lumped_state() {
+  centroidal_dynamics(model_, data_, q_, v_);
+  Vec12d x;
+  x.head<3>() = roll_pitch_yaw_of(base_rotation<double>(q_));
+  x.segment<3>(3) = data_.com;
+  // The lumped body's ω is the robot's average angular velocity I_CM⁻¹ k_G (not the torso's).
+  x.segment<3>(6) = data_.I_G.topLeftCorner<3, 3>().ldlt().solve(data_.h_G.head<3>());
+  x.segment<3>(9) = data_.h_G.tail<3>() / model_.total_mass();
+  return x;
+}
+
+void LandingController::solve_mpc(double t) {
+  LandingMpcInput in;
+  in.x0 = lumped_state();
+  in.inertia_W = data_.I_G.topLeftCorner<3, 3>();
+  forward_kinematics(model_, data_, q_);
+  for (int c : points_) in.contact_p_W.push_back(point_position(data_, model_.contacts[c].body, model_.contacts[c].p_B));
+  in.in_contact = phases_.contacts();
+  if (phases_.touchdown_now()) {
+    events_.touchdown_com_W = in.x0.segment<3>(3);
+    const Vec3d landing_rpy(target_.roll_rad, target_.pitch_rad, in.x0[2]);
+    events_.reference = landing_reference(in.contact_p_W, in.x0[5], landing_rpy, settings_.mpc);
+  }
+  in.reference = events_.reference;
+  // Keep the yaw error in (−π, π] around the reference so a wrap does not command a full turn.
+  in.x0[2] = in.reference.rpy.z() + std::remainder(in.x0[2] - in.reference.rpy.z(), 2 * std::numbers::pi);
+  in.time_s = t;
+  const auto start = Clock::now();
+  const MpcQpSolution& sol = mpc_.solve(in);
+  timings_.mpc_us.push_back(elapsed_us(start));
+  ++events_.mpc_solves;
+  if (!sol.solved()) ++events_.mpc_failures;
+  last_mpc_s_ = t;
+  mpc_contacts_ = in.in_contact;
+}
+
+void LandingController::land(double t, std::span<JointCommand> commands) {
+  const bool contacts_changed = phases_.contacts() != mpc_contacts_;
+  if (phases_.touchdown_now() || contacts_changed || t - last_mpc_s_ >= settings_.mpc_period_s - 1e-9) solve_mpc(t);
+  const int n = model_.n_joints;
+  WbicCommand& cmd = wbic_cmd_;
+  cmd.contacts.clear();
+  const std::vector<bool>& closed = phases_.contacts();
+  const Mat3X<double> f_mpc = mpc_.has_prediction() ? mpc_.predicted_forces(t)
+                                                    : Mat3X<double>::Zero(3, static_cast<int>(points_.size()));
+  std::vector<int> columns;
+  for (size_t i = 0; i < points_.size(); ++i) {
+    if (!closed[i]) continue;
+    cmd.contacts.push_back(points_[i]);
+    columns.push_back(static_cast<int>(i));
+  }
+  cmd.f_des_W.resize(3, static_cast<int>(columns.size()));
+  for (size_t k = 0; k < columns.size(); ++k) cmd.f_des_W.col(static_cast<int>(k)) = f_mpc.col(columns[k]);
+
+  const Vec12d x = mpc_.has_prediction() ? mpc_.predicted_state(t) : lumped_state();
+  const Vec12d x_next = mpc_.has_prediction() ? mpc_.predicted_state(t + settings_.mpc.dt_s) : x;
+  cmd.track_orientation = true;
+  cmd.R_WB_des = rotation_of_roll_pitch_yaw(x.head<3>());
+  cmd.omega_W_des = x.segment<3>(6);
+  cmd.omegadot_W_des.setZero();
+  cmd.track_com = false;
+  cmd.track_centroidal = true;
+  cmd.centroidal_omega_W_des = x.segment<3>(6);
+  cmd.centroidal_omegadot_W_des = (x_next.segment<3>(6) - x.segment<3>(6)) / settings_.mpc.dt_s;
+  cmd.track_posture = true;
+  cmd.q_joint_des = target_.joints;
+  cmd.qd_joint_des = VecXd::Zero(n);
+  cmd.qdd_joint_des.resize(0);
+  send_wbic(commands);
+}
+
+void LandingController::send_wbic(std::span<JointCommand> commands) {
+  const auto start = Clock::now();
+  const WbicOutput& out = wbic_.compute(q_, v_, wbic_cmd_);
+  timings_.wbic_us.push_back(elapsed_us(start));
+  if (!out.solved()) ++events_.wbic_failures;
+  const WbicGains& g = settings_.wbic.gains;
+  for (int j = 0; j < model_.n_joints; ++j) {
+    JointCommand& c = commands[static_cast<size_t>(j)];
+    c.tau_ff = out.tau_ff[j];
+    c.q_des = out.q_joint_cmd[j];
+    c.qd_des = out.qd_joint_cmd[j];
+    c.kp = g.kp_joint;
+    c.kd = g.kd_joint;
+  }
+}
+
+}  // namespace aakd

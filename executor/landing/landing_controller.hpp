@@ -1,0 +1,121 @@
+#pragma once
+/// The controller that executes a planned acrobatic motion and lands it (paper, "Landing Control"): a Controller
+/// (executor/controller.hpp) that reads only sensors, estimates the state, and runs the phase machine
+///
+///   takeoff   WBIC tracks the plan (torso orientation → CoM → posture) with the plan's reaction forces as
+///             feed-forward, contacts from the plan's schedule;
+///   flight    joint PD to the plan's joint trajectory (then its last posture);
+///   landing   on debounced toe/heel switches: the landing MPC (10 Hz, and at once at touchdown or when the set of
+///             closed switches changes) and WBIC (every tick: orientation from the MPC's prediction → centroidal
+///             angular velocity from the MPC's prediction → landing posture), contacts from the switches;
+///   standing  the same controllers, settle_s after touchdown.
+///
+/// Without a plan it starts in flight toward a given landing posture (the drop test).
+#include <chrono>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "executor/controller.hpp"
+#include "executor/landing/landing_mpc.hpp"
+#include "executor/landing/phase_machine.hpp"
+#include "executor/landing/state_estimator.hpp"
+#include "executor/landing/wbic.hpp"
+#include "trajectories/trajectory.hpp"
+
+namespace aakd {
+
+struct LandingControllerSettings {
+  WbicSettings wbic;
+  LandingMpcSettings mpc;
+  StateEstimatorSettings estimator;
+  PhaseMachineSettings phases;
+  double period_s = kDefaultControlPeriod_s;  ///< 500 Hz
+  double mpc_period_s = 0.1;                  ///< 10 Hz re-solve
+  double flight_kp = 150;                     ///< N·m/rad, joint PD in flight
+  double flight_kd = 4;                       ///< N·m·s/rad
+};
+
+/// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
+/// taken as measured at touchdown: the controller does not try to turn after landing).
+struct LandingTarget {
+  VecXd joints;                       ///< dim n
+  double roll_rad = 0, pitch_rad = 0;
+};
+
+/// The landing target of a plan: its last sample's joints and torso roll and pitch.
+LandingTarget landing_target_of(const Trajectory& plan);
+
+/// Wall-clock durations of the controller's parts, for the timing statistics (µs).
+struct ControllerTimings {
+  std::vector<double> wbic_us, mpc_us, estimator_us;
+};
+
+/// What the controller did, for the run summary.
+struct LandingEvents {
+  double liftoff_s = -1;        ///< controller time the flight phase began (−1: never)
+  double touchdown_s = -1;      ///< controller time the landing phase began
+  double standing_s = -1;
+  int wbic_failures = 0;        ///< ticks whose QP did not solve (torques of the uncorrected command were used)
+  int mpc_failures = 0;
+  int mpc_solves = 0;
+  Vec3d touchdown_com_W = Vec3d::Zero();
+  LandingReference reference;   ///< the landing MPC's reference
+};
+
+class LandingController : public Controller {
+ public:
+  /// With a plan (takeoff starts at the plan's first sample time, on the controller clock = plan time), or
+  /// without one (`plan` null: starts in flight). `model` and `plan` must outlive the controller.
+  /// `p_WB_guess`, `v_WB_guess`: the estimator's start (world).
+  LandingController(const Model& model, const Trajectory* plan, LandingTarget target, const Vec3d& p_WB_guess,
+                    const Vec3d& v_WB_guess, LandingControllerSettings settings = {});
+
+  double period_s() const override { return settings_.period_s; }
+  std::string name() const override { return "landing"; }
+  void start(const SensorReadings& readings) override;
+  void update(const SensorReadings& readings, std::span<JointCommand> commands) override;
+
+  /// Debugging: read the state from here (e.g. the simulator's truth) instead of the estimator (`--cheat`).
+  void set_state_source(std::function<void(VecXd& q, VecXd& v)> source) { state_source_ = std::move(source); }
+
+  ExecutionPhase phase() const { return phases_.phase(); }
+  const LandingEvents& events() const { return events_; }
+  const ControllerTimings& timings() const { return timings_; }
+  const VecXd& q_estimate() const { return q_; }
+  const VecXd& v_estimate() const { return v_; }
+  const StateEstimator& estimator() const { return estimator_; }
+
+ private:
+  void takeoff(double t, std::span<JointCommand> commands);
+  void flight(double t, std::span<JointCommand> commands);
+  void land(double t, std::span<JointCommand> commands);
+  void solve_mpc(double t);
+  void send_wbic(std::span<JointCommand> commands);
+  Vec12d lumped_state();
+
+  const Model& model_;
+  const Trajectory* plan_;
+  LandingTarget target_;
+  LandingControllerSettings settings_;
+  std::vector<int> points_;  ///< model.foot_contacts()
+  std::vector<int> plan_contact_of_point_;  ///< per point: its column in the plan's contacts (−1: none)
+  StateEstimator estimator_;
+  PhaseMachine phases_;
+  Wbic wbic_;
+  LandingMpc mpc_;
+  Data<double> data_;
+  Vec3d p_guess_, v_guess_;
+  std::function<void(VecXd&, VecXd&)> state_source_;
+
+  VecXd q_, v_;
+  double last_time_s_ = 0;
+  double last_mpc_s_ = -1e9;
+  std::vector<bool> mpc_contacts_;
+  WbicCommand wbic_cmd_;
+  TrajectorySample sample_;
+  LandingEvents events_;
+  ControllerTimings timings_;
+};
+
+}  // namespace aakd

@@ -1,0 +1,122 @@
+#include "executor/landing/state_estimator.hpp"
+
+#include <cmath>
+
+#include "models/error.hpp"
+
+namespace aakd {
+
+StateEstimator::StateEstimator(const Model& model, StateEstimatorSettings settings)
+    : model_(model), settings_(settings), points_(model.foot_contacts()), data_(model) {
+  const int n_points = static_cast<int>(points_.size()), nx = 6 + 3 * n_points;
+  q_ = neutral_configuration(model);
+  v_ = VecXd::Zero(model.nv);
+  q_local_ = q_;
+  v_local_ = v_;
+  rel_W_.assign(points_.size(), Vec3d::Zero());
+  rel_velocity_W_.assign(points_.size(), Vec3d::Zero());
+  x_ = VecXd::Zero(nx);
+  P_ = MatXd::Identity(nx, nx);
+  F_ = MatXd::Identity(nx, nx);
+  Q_ = MatXd::Zero(nx, nx);
+}
+
+void StateEstimator::leg_kinematics(const SensorReadings& r) {
+  const int n = model_.n_joints;
+  AAKD_DEMAND(r.q_joint.size() == n && r.qd_joint.size() == n, "StateEstimator: joint readings of the wrong size");
+  q_local_.head<3>().setZero();
+  q_local_.segment<4>(3) = r.imu.quat_WB.normalized();
+  q_local_.tail(n) = r.q_joint;
+  v_local_.head<3>() = r.imu.omega_B;
+  v_local_.segment<3>(3).setZero();
+  v_local_.tail(n) = r.qd_joint;
+  forward_kinematics(model_, data_, q_local_, v_local_);
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const ContactPoint& c = model_.contacts[points_[i]];
+    rel_W_[i] = point_position(data_, c.body, c.p_B);
+    rel_velocity_W_[i] = point_velocity(data_, c.body, c.p_B);
+  }
+}
+
+void StateEstimator::reset(const SensorReadings& r, const Vec3d& p_WB_guess, const Vec3d& v_WB_guess) {
+  leg_kinematics(r);
+  x_.head<3>() = p_WB_guess;
+  x_.segment<3>(3) = v_WB_guess;
+  P_.setZero();
+  P_.diagonal().head<3>().setConstant(std::pow(settings_.initial_position_std_m, 2));
+  P_.diagonal().segment<3>(3).setConstant(std::pow(settings_.initial_velocity_std_mps, 2));
+  for (size_t i = 0; i < points_.size(); ++i) {
+    x_.segment<3>(6 + 3 * i) = p_WB_guess + rel_W_[i];
+    // A point starts as uncertain as the base (they move together until a contact pins it).
+    P_.block<3, 3>(6 + 3 * i, 6 + 3 * i).diagonal().setConstant(std::pow(settings_.initial_position_std_m, 2));
+  }
+  write_outputs(r);
+}
+
+void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& contact, double dt) {
+  const int n_points = static_cast<int>(points_.size()), nx = static_cast<int>(x_.size());
+  AAKD_DEMAND(static_cast<int>(contact.size()) == n_points, "StateEstimator: contact flags of the wrong size");
+  leg_kinematics(r);
+  const Mat3d R_WB = base_rotation<double>(q_local_);
+
+  // Predict.
+  const Vec3d a_W = R_WB * r.imu.accel_B + model_.gravity;
+  x_.head<3>() += x_.segment<3>(3) * dt + 0.5 * dt * dt * a_W;
+  x_.segment<3>(3) += a_W * dt;
+  F_.block<3, 3>(0, 3) = Mat3d::Identity() * dt;
+  Q_.setZero();
+  Q_.diagonal().head<3>().setConstant(std::pow(settings_.position_noise_m_sqrt_s, 2) * dt);
+  Q_.diagonal().segment<3>(3).setConstant(std::pow(settings_.acceleration_noise_mps2_sqrt_s, 2) * dt);
+  for (int i = 0; i < n_points; ++i) {
+    const double s = contact[i] ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
+    Q_.diagonal().segment<3>(6 + 3 * i).setConstant(s * s * dt);
+  }
+  P_ = F_ * P_ * F_.transpose() + Q_;
+
+  // Measurements.
+  int stance = 0;
+  for (bool c : contact) stance += c ? 1 : 0;
+  const int m = 3 * n_points + 3 * stance + stance;
+  H_.setZero(m, nx);
+  z_.resize(m);
+  R_.setZero(m, m);
+  int row = 0;
+  for (int i = 0; i < n_points; ++i) {  // p_i − p = R p_i,B
+    H_.block<3, 3>(row, 0) = -Mat3d::Identity();
+    H_.block<3, 3>(row, 6 + 3 * i) = Mat3d::Identity();
+    z_.segment<3>(row) = rel_W_[i];
+    R_.diagonal().segment<3>(row).setConstant(std::pow(settings_.kinematics_noise_m, 2));
+    row += 3;
+  }
+  for (int i = 0; i < n_points; ++i) {
+    if (!contact[i]) continue;
+    H_.block<3, 3>(row, 3) = Mat3d::Identity();  // v = −(point velocity with the base at rest)
+    z_.segment<3>(row) = -rel_velocity_W_[i];
+    R_.diagonal().segment<3>(row).setConstant(std::pow(settings_.stance_velocity_noise_mps, 2));
+    row += 3;
+    H_(row, 6 + 3 * i + 2) = 1;  // the point is on the ground
+    z_[row] = settings_.ground_height_m;
+    R_(row, row) = std::pow(settings_.height_noise_m, 2);
+    row += 1;
+  }
+  y_ = z_ - H_ * x_;
+  S_ = H_ * P_ * H_.transpose() + R_;
+  K_ = P_ * H_.transpose() * S_.llt().solve(MatXd::Identity(m, m));
+  x_ += K_ * y_;
+  P_ = (MatXd::Identity(nx, nx) - K_ * H_) * P_;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  write_outputs(r);
+}
+
+void StateEstimator::write_outputs(const SensorReadings& r) {
+  const int n = model_.n_joints;
+  q_.head<3>() = x_.head<3>();
+  q_.segment<4>(3) = q_local_.segment<4>(3);
+  q_.tail(n) = r.q_joint;
+  const Mat3d R_WB = base_rotation<double>(q_);
+  v_.head<3>() = r.imu.omega_B;
+  v_.segment<3>(3) = R_WB.transpose() * x_.segment<3>(3);
+  v_.tail(n) = r.qd_joint;
+}
+
+}  // namespace aakd

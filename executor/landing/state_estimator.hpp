@@ -1,0 +1,71 @@
+#pragma once
+/// State estimation for the controllers (reference/wbic-mpc.md §5, Cheetah's linear Kalman filter with the toe and
+/// heel points): orientation and angular velocity straight from the IMU; base position and velocity, and the world
+/// positions of the foot contact points, from a Kalman filter that integrates the accelerometer and corrects with
+/// leg kinematics.
+///
+///   state x = [p_WB (3), v_WB (3, world), p_i (3 per foot point, world)]
+///   predict: p ← p + v dt + ½ a dt², v ← v + a dt, a = R_WB·accel_B + g; points constant (random walk, small in
+///            contact, large in the air)
+///   measure: p_i − p = R_WB p_i,B(q_joint)                    every point, every tick (leg kinematics)
+///            v = −(foot point velocity with the base still)   points in contact (they do not slide)
+///            p_i,z = ground height                            points in contact
+///
+/// The contact flags come from the debounced foot switches. The filter knows the ground height; it does not know xy,
+/// so the xy estimate is anchored only by where the feet were put down.
+#include <vector>
+
+#include "executor/controller.hpp"
+#include "models/dynamics.hpp"
+
+namespace aakd {
+
+struct StateEstimatorSettings {
+  double position_noise_m_sqrt_s = 0.01;      ///< base position random walk (m/√s)
+  double acceleration_noise_mps2_sqrt_s = 1.0;  ///< accelerometer noise density (m/s²·√s)
+  double stance_point_noise_m_sqrt_s = 0.005; ///< random walk of a point in contact (m/√s)
+  double swing_point_noise_m_sqrt_s = 10.0;   ///< of a point in the air: effectively free (m/√s)
+  double kinematics_noise_m = 0.005;          ///< leg-kinematics position measurement (m)
+  double stance_velocity_noise_mps = 0.05;    ///< no-slip velocity measurement (m/s)
+  double height_noise_m = 0.005;              ///< point-on-the-ground measurement (m)
+  double initial_position_std_m = 0.05;
+  double initial_velocity_std_mps = 0.5;
+  double ground_height_m = 0.0;
+};
+
+class StateEstimator {
+ public:
+  StateEstimator(const Model& model, StateEstimatorSettings settings = {});
+
+  /// Starts from a base-position guess (world) and velocity guess (world) at the given readings.
+  void reset(const SensorReadings& readings, const Vec3d& p_WB_guess, const Vec3d& v_WB_guess);
+  /// One tick of dt seconds with the readings and the debounced contact flags (model.foot_contacts() order).
+  void update(const SensorReadings& readings, const std::vector<bool>& contact, double dt_s);
+
+  /// The estimated configuration (dim nq) and velocity (dim nv, base twist in base coordinates).
+  const VecXd& q() const { return q_; }
+  const VecXd& v() const { return v_; }
+  Vec3d position_W() const { return x_.head<3>(); }
+  Vec3d velocity_W() const { return x_.segment<3>(3); }
+  /// Estimated world position of foot point i.
+  Vec3d point_W(int i) const { return x_.segment<3>(6 + 3 * i); }
+  const MatXd& covariance() const { return P_; }
+
+ private:
+  /// Kinematics with the base at the origin: R_WB p_i,B and the point velocities with the base at rest.
+  void leg_kinematics(const SensorReadings& readings);
+  void write_outputs(const SensorReadings& readings);
+
+  const Model& model_;
+  StateEstimatorSettings settings_;
+  std::vector<int> points_;
+  Data<double> data_;
+  VecXd q_, v_, q_local_, v_local_;
+  std::vector<Vec3d> rel_W_, rel_velocity_W_;
+  VecXd x_;
+  MatXd P_, F_, Q_, H_, S_, K_;
+  VecXd z_, y_;
+  MatXd R_;
+};
+
+}  // namespace aakd

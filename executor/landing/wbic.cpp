@@ -1,0 +1,262 @@
+#include "executor/landing/wbic.hpp"
+
+#include <limits>
+#include <string>
+
+#include "models/error.hpp"
+
+namespace aakd {
+
+namespace {
+
+constexpr int kFloatingBase = 6;
+constexpr int kFrictionRowsPerContact = 5;  ///< f_z bounds, ±x and ±y pyramid faces (two-sided rows)
+constexpr int kMaxTasks = 4;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+}  // namespace
+
+Vec3d orientation_error_W(const Mat3d& R_WB_des, const Mat3d& R_WB) {
+  return so3_log<double>(R_WB_des * R_WB.transpose());
+}
+
+Wbic::Wbic(const Model& model, WbicSettings settings)
+    : model_(model),
+      settings_(settings),
+      data_(model),
+      llt_(model.nv),
+      I_nv_(MatXd::Identity(model.nv, model.nv)),
+      qp_(kFloatingBase + 3 * static_cast<int>(model.foot_contacts().size()), kFloatingBase,
+          kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size())),
+      qp_problem_(kFloatingBase, kFloatingBase, 0),
+      max_contacts_(static_cast<int>(model.foot_contacts().size())) {
+  tasks_.resize(kMaxTasks);
+  J_point_.resize(3, model.nv);
+}
+
+void Wbic::pinv_psd(const MatXd& S, MatXd& out) {
+  eig_.compute(S);
+  const auto& lambda = eig_.eigenvalues();
+  const double largest = lambda.size() > 0 ? lambda.maxCoeff() : 0.0;
+  const double threshold = settings_.pinv_relative_threshold * std::max(largest, 1e-300);
+  out.setZero(S.rows(), S.cols());
+  for (int i = 0; i < lambda.size(); ++i) {
+    if (lambda[i] > threshold) {
+      out.noalias() += (1.0 / lambda[i]) * eig_.eigenvectors().col(i) * eig_.eigenvectors().col(i).transpose();
+    }
+  }
+}
+
+void Wbic::build_tasks(const VecXd& q, const VecXd& v, const WbicCommand& cmd) {
+  const int nv = model_.nv, n = model_.n_joints;
+  const WbicGains& k = settings_.gains;
+  task_count_ = 0;
+  auto next = [&](int m) -> Task& {
+    Task& t = tasks_[task_count_++];
+    t.J.setZero(m, nv);
+    t.Jdot_v.setZero(m);
+    t.error.setZero(m);
+    t.xd_des.setZero(m);
+    t.xdd_cmd.setZero(m);
+    t.in_position_stage = true;
+    return t;
+  };
+  const Mat3d R_WB = base_rotation<double>(q);
+
+  if (cmd.track_orientation) {
+    Task& t = next(3);
+    t.J.leftCols<3>() = R_WB;  // ω_W = R_WB ω_B; J̇v = R_WB [ω_B]× ω_B = 0
+    t.error = orientation_error_W(cmd.R_WB_des, R_WB);
+    t.xd_des = cmd.omega_W_des;
+    const Vec3d omega_W = R_WB * v.head<3>();
+    t.xdd_cmd = cmd.omegadot_W_des + k.kp_orientation * t.error + k.kd_orientation * (cmd.omega_W_des - omega_W);
+  }
+  const Mat3d I_CM = data_.I_G.topLeftCorner<3, 3>();
+  if (cmd.track_com) {
+    Task& t = next(3);
+    t.J = data_.J_com;
+    t.Jdot_v = data_.dA_G_v.tail<3>() / model_.total_mass();
+    t.error = cmd.com_W_des - data_.com;
+    t.xd_des = cmd.comdot_W_des;
+    t.xdd_cmd = cmd.comddot_W_des + k.kp_com * t.error + k.kd_com * (cmd.comdot_W_des - data_.J_com * v);
+  }
+  if (cmd.track_centroidal) {
+    Task& t = next(3);
+    const Eigen::LLT<Mat3d> I_llt(I_CM);
+    t.J = I_llt.solve(data_.A_G.topRows<3>());
+    t.Jdot_v = I_llt.solve(data_.dA_G_v.head<3>());
+    t.xd_des = cmd.centroidal_omega_W_des;
+    t.xdd_cmd = cmd.centroidal_omegadot_W_des + k.kd_centroidal * (cmd.centroidal_omega_W_des - t.J * v);
+    t.in_position_stage = false;
+  }
+  if (cmd.track_posture) {
+    Task& t = next(n);
+    t.J.rightCols(n).setIdentity();
+    t.error = cmd.q_joint_des - q.tail(n);
+    if (cmd.qd_joint_des.size() == n) t.xd_des = cmd.qd_joint_des;
+    t.xdd_cmd = k.kp_posture * t.error + k.kd_posture * (t.xd_des - v.tail(n));
+    if (cmd.qdd_joint_des.size() == n) t.xdd_cmd += cmd.qdd_joint_des;
+  }
+}
+
+void Wbic::kinematic_stage(const VecXd& q, const VecXd& v) {
+  (void)v;
+  const int nv = model_.nv, n = model_.n_joints;
+  // Contact null space N_c = I − J_c⁺ J_c, with J_c⁺ = J_cᵀ (J_c J_cᵀ)⁺.
+  if (J_c_.rows() > 0) {
+    S_.noalias() = J_c_ * J_c_.transpose();
+    pinv_psd(S_, S_pinv_);
+    Jbar_.noalias() = J_c_.transpose() * S_pinv_;
+    N_ = I_nv_;
+    N_.noalias() -= Jbar_ * J_c_;
+  } else {
+    N_ = I_nv_;
+  }
+  dq_.setZero(nv);
+  qd_cmd_.setZero(nv);
+  for (int i = 0; i < task_count_; ++i) {
+    const Task& t = tasks_[i];
+    Jpre_.noalias() = t.J * N_;
+    S_.noalias() = Jpre_ * Jpre_.transpose();
+    pinv_psd(S_, S_pinv_);
+    Jbar_.noalias() = Jpre_.transpose() * S_pinv_;  // Jpre⁺
+    if (t.in_position_stage) dq_.noalias() += Jbar_ * (t.error - t.J * dq_);
+    qd_cmd_.noalias() += Jbar_ * (t.xd_des - t.J * qd_cmd_);
+    N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
+    N_.swap(N_next_);
+  }
+  out_.q_joint_cmd = q.tail(n) + dq_.tail(n);
+  out_.qd_joint_cmd = qd_cmd_.tail(n);
+}
+
+void Wbic::acceleration_stage(const VecXd& v) {
+  (void)v;
+  const int nv = model_.nv;
+  // Contact "task zero": q̈ = J̄_c (−J̇_c v), N = I − J̄_c J_c.
+  if (J_c_.rows() > 0) {
+    S_.noalias() = J_c_ * M_inv_ * J_c_.transpose();
+    pinv_psd(S_, S_pinv_);
+    Jbar_.noalias() = M_inv_ * J_c_.transpose() * S_pinv_;
+    qdd_.noalias() = Jbar_ * (-Jc_dot_v_);
+    N_ = I_nv_;
+    N_.noalias() -= Jbar_ * J_c_;
+  } else {
+    qdd_.setZero(nv);
+    N_ = I_nv_;
+  }
+  for (int i = 0; i < task_count_; ++i) {
+    const Task& t = tasks_[i];
+    Jpre_.noalias() = t.J * N_;
+    S_.noalias() = Jpre_ * M_inv_ * Jpre_.transpose();
+    pinv_psd(S_, S_pinv_);
+    Jbar_.noalias() = M_inv_ * Jpre_.transpose() * S_pinv_;
+    qdd_.noalias() += Jbar_ * (t.xdd_cmd - t.Jdot_v - t.J * qdd_);
+    N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
+    N_.swap(N_next_);
+  }
+  out_.qdd_cmd = qdd_;
+}
+
+void Wbic::solve_qp(const WbicCommand& cmd) {
+  const int nc = static_cast<int>(cmd.contacts.size());
+  const int nz = kFloatingBase + 3 * nc, m_in = kFrictionRowsPerContact * nc;
+  if (qp_problem_.H.rows() != nz || qp_problem_.C.rows() != m_in) qp_problem_ = DenseQp(nz, kFloatingBase, m_in);
+  DenseQp& p = qp_problem_;
+  p.H.setZero();
+  p.H.diagonal().head<kFloatingBase>().setConstant(settings_.weight_floating_base);
+  p.H.diagonal().tail(3 * nc).setConstant(settings_.weight_reaction_force);
+  p.g.setZero();
+  // Floating-base rows: M_fb,fb δ_fb − (J_cᵀ)_fb δ_f = −(M q̈_cmd + h − J_cᵀ f_des)_fb.
+  VecXd f_des(3 * nc);
+  for (int c = 0; c < nc; ++c) f_des.segment<3>(3 * c) = cmd.f_des_W.col(c);
+  VecXd residual = data_.M.topRows<kFloatingBase>() * out_.qdd_cmd + data_.nle.head<kFloatingBase>();
+  p.A_eq.leftCols<kFloatingBase>() = data_.M.topLeftCorner<kFloatingBase, kFloatingBase>();
+  if (nc > 0) {
+    residual.noalias() -= J_c_.leftCols<kFloatingBase>().transpose() * f_des;
+    p.A_eq.rightCols(3 * nc) = -J_c_.leftCols<kFloatingBase>().transpose();
+  }
+  p.b_eq = -residual;
+  const double mu = settings_.friction_coefficient;
+  p.C.setZero();
+  for (int c = 0; c < nc; ++c) {
+    const int r = kFrictionRowsPerContact * c, z = kFloatingBase + 3 * c;
+    const Vec3d f = cmd.f_des_W.col(c);
+    // Rows on f = f_des + δ: f_z ∈ [0, f_max]; f_x − μ f_z ≤ 0; f_x + μ f_z ≥ 0; the same in y.
+    p.C(r, z + 2) = 1;
+    p.l[r] = -f.z();
+    p.u[r] = settings_.max_normal_force_N - f.z();
+    for (int axis = 0; axis < 2; ++axis) {
+      const int minus = r + 1 + 2 * axis, plus = minus + 1;
+      p.C(minus, z + axis) = 1;
+      p.C(minus, z + 2) = -mu;
+      p.l[minus] = -kInfinity;
+      p.u[minus] = -(f[axis] - mu * f.z());
+      p.C(plus, z + axis) = 1;
+      p.C(plus, z + 2) = mu;
+      p.l[plus] = -(f[axis] + mu * f.z());
+      p.u[plus] = kInfinity;
+    }
+  }
+  const DenseQpResult& result = qp_.solve(p.view());
+  out_.qp_status = result.status;
+  out_.qdd = out_.qdd_cmd;
+  out_.f_W = cmd.f_des_W;
+  if (result.solved()) {
+    const auto z = result.x();
+    out_.qdd.head<kFloatingBase>() += z.head<kFloatingBase>();
+    for (int c = 0; c < nc; ++c) out_.f_W.col(c) += z.segment<3>(kFloatingBase + 3 * c);
+  }
+}
+
+const WbicOutput& Wbic::compute(const VecXd& q, const VecXd& v, const WbicCommand& cmd) {
+  const int nv = model_.nv, n = model_.n_joints;
+  const int nc = static_cast<int>(cmd.contacts.size());
+  AAKD_DEMAND(q.size() == model_.nq && v.size() == nv, "Wbic::compute: state sizes disagree with the model");
+  if (cmd.f_des_W.cols() != nc) {
+    throw InputError("WBIC command: f_des_W has " + std::to_string(cmd.f_des_W.cols()) + " columns for " +
+                     std::to_string(nc) + " contacts");
+  }
+  if (cmd.track_posture && cmd.q_joint_des.size() != n) {
+    throw InputError("WBIC command: q_joint_des has " + std::to_string(cmd.q_joint_des.size()) +
+                     " entries, expected " + std::to_string(n));
+  }
+  for (int c : cmd.contacts) {
+    if (c < 0 || c >= static_cast<int>(model_.contacts.size())) {
+      throw InputError("WBIC command: contact index " + std::to_string(c) + " is not a model contact");
+    }
+  }
+  if (nc > max_contacts_) {
+    throw InputError("WBIC command: " + std::to_string(nc) + " contacts, at most " + std::to_string(max_contacts_) +
+                     " (the model's foot contacts)");
+  }
+
+  // Model terms at the estimate.
+  crba(model_, data_, q);
+  aakd::nonlinear_effects(model_, data_, q, v);
+  centroidal_dynamics(model_, data_, q, v);
+  forward_kinematics(model_, data_, q, v);
+  llt_.compute(data_.M);
+  M_inv_ = llt_.solve(I_nv_);
+
+  J_c_.resize(3 * nc, nv);
+  Jc_dot_v_.resize(3 * nc);
+  for (int i = 0; i < nc; ++i) {
+    const ContactPoint& c = model_.contacts[cmd.contacts[i]];
+    point_jacobian(model_, data_, c.body, c.p_B, J_point_);
+    J_c_.middleRows<3>(3 * i) = J_point_;
+    Jc_dot_v_.segment<3>(3 * i) = point_acceleration_bias(data_, c.body, c.p_B);
+  }
+
+  build_tasks(q, v, cmd);
+  kinematic_stage(q, v);
+  acceleration_stage(v);
+  solve_qp(cmd);
+
+  // Full inverse dynamics: τ = (M q̈ + h − J_cᵀ f)_joints.
+  VecXd tau = data_.M * out_.qdd + data_.nle;
+  for (int i = 0; i < nc; ++i) tau.noalias() -= J_c_.middleRows<3>(3 * i).transpose() * out_.f_W.col(i);
+  out_.tau_ff = tau.tail(n);
+  return out_;
+}
+
+}  // namespace aakd

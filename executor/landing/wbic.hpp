@@ -1,0 +1,138 @@
+#pragma once
+/// Whole-body impulse control (Kim et al. 2019, Cheetah-Software's WBIC; reference/wbic-mpc.md §1) with the MIT
+/// Humanoid's task set (paper, "Task Setup of Whole-Body Impulse Control"). One tick:
+///
+///   1. kinematic null-space prioritisation (plain pseudo-inverses) → joint position and velocity commands;
+///   2. acceleration prioritisation with dynamically consistent inverses J̄ = M⁻¹Jᵀ(JM⁻¹Jᵀ)⁺, starting from the
+///      contact constraint J_c q̈ = −J̇_c v → q̈_cmd;
+///   3. a QP over floating-base acceleration and reaction-force corrections z = [δ_fb (6); δ_f (3 n_c)]:
+///        min ½ W_fb‖δ_fb‖² + ½ W_rf‖δ_f‖²
+///        s.t. floating-base rows of  M (q̈_cmd + [δ_fb; 0]) + h = J_cᵀ (f_des + δ_f)
+///             friction pyramid and 0 ≤ f_z ≤ f_z,max on f_des + δ_f, per contact point;
+///   4. τ = joint rows of M q̈ + h − J_cᵀ f (full inverse dynamics); the driver's joint PD runs on top.
+///
+/// Tasks, each optional, in priority order: body orientation → CoM position → centroidal angular velocity
+/// (J_CM = I_CM⁻¹ A_CM, velocity tracking only) → joint posture. The landing uses orientation → CM → posture; the
+/// takeoff orientation → CoM → posture. Rank-deficient contact sets (toe + heel of one foot: 6 rows, 5 independent)
+/// are handled by thresholded pseudo-inverses (eigenvalues below a relative threshold are dropped), never by a
+/// Cholesky of J M⁻¹ Jᵀ. The CM task enters the velocity recursion of stage 1 but not the position one: a position
+/// error has no meaning for momentum (reference/wbic-mpc.md §6, option b).
+///
+/// Frames: contact forces are world-frame forces exerted by the ground on the robot; ω targets are world frame.
+#include <vector>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "models/dynamics.hpp"
+#include "optimizer/qp_dense.hpp"
+
+namespace aakd {
+
+struct WbicGains {
+  double kp_orientation = 100, kd_orientation = 20;  ///< 1/s², 1/s (acceleration-level task gains)
+  double kp_com = 100, kd_com = 20;                  ///< 1/s², 1/s
+  double kd_centroidal = 10;                         ///< 1/s: ω̄ tracking only (no orientation term)
+  double kp_posture = 100, kd_posture = 20;          ///< 1/s², 1/s
+  double kp_joint = 40, kd_joint = 2;                ///< N·m/rad, N·m·s/rad: the driver's PD on top
+};
+
+struct WbicSettings {
+  WbicGains gains;
+  double weight_floating_base = 0.1;  ///< W_fb (Cheetah's default)
+  double weight_reaction_force = 1.0; ///< W_rf
+  double friction_coefficient = 0.6;  ///< μ used by the controller (below the simulated floor's worst case)
+  double max_normal_force_N = 1500;   ///< f_z,max per contact point
+  /// Relative eigenvalue threshold of the pseudo-inverses: eigenvalues of J Jᵀ (or J M⁻¹ Jᵀ) below this fraction of
+  /// the largest count as zero. Toe + heel dependence leaves ~1e-16; a genuine direction is far above 1e-9.
+  double pinv_relative_threshold = 1e-9;
+};
+
+/// The references of one tick. Sizes: contacts and f_des_W agree; joint vectors dim n.
+struct WbicCommand {
+  std::vector<int> contacts;     ///< model.contacts indices of the points in contact
+  Mat3X<double> f_des_W;         ///< 3 × contacts: desired reaction forces (world, on the robot), e.g. the MPC's
+
+  bool track_orientation = true;
+  Mat3d R_WB_des = Mat3d::Identity();
+  Vec3d omega_W_des = Vec3d::Zero();      ///< torso angular velocity, world
+  Vec3d omegadot_W_des = Vec3d::Zero();
+
+  bool track_com = false;
+  Vec3d com_W_des = Vec3d::Zero();
+  Vec3d comdot_W_des = Vec3d::Zero();
+  Vec3d comddot_W_des = Vec3d::Zero();
+
+  bool track_centroidal = false;
+  Vec3d centroidal_omega_W_des = Vec3d::Zero();    ///< average angular velocity I_CM⁻¹ k_G, world
+  Vec3d centroidal_omegadot_W_des = Vec3d::Zero();
+
+  bool track_posture = true;
+  VecXd q_joint_des, qd_joint_des, qdd_joint_des;  ///< dim n (qd, qdd may be empty: zero)
+};
+
+struct WbicOutput {
+  VecXd tau_ff;        ///< dim n: feed-forward joint torques, N·m
+  VecXd q_joint_cmd;   ///< dim n: joint position command of the kinematic stage, rad
+  VecXd qd_joint_cmd;  ///< dim n: joint velocity command, rad/s
+  VecXd qdd_cmd;       ///< dim nv: task-prioritised acceleration before the QP correction
+  VecXd qdd;           ///< dim nv: after the QP (q̈_cmd + [δ_fb; 0])
+  Mat3X<double> f_W;   ///< 3 × contacts: reaction forces after the QP correction (world)
+  QpStatus qp_status = QpStatus::NumericalError;
+  bool solved() const { return qp_status == QpStatus::Solved; }
+};
+
+/// Preallocated WBIC for one model; compute() is the 500 Hz tick.
+class Wbic {
+ public:
+  Wbic(const Model& model, WbicSettings settings = {});
+
+  /// One tick at the (estimated) state q (dim nq), v (dim nv). Throws InputError on inconsistent command sizes.
+  /// When the QP fails, the output carries its status and the torques of the unconstrained command (f = f_des).
+  const WbicOutput& compute(const VecXd& q, const VecXd& v, const WbicCommand& command);
+
+  const WbicOutput& output() const { return out_; }
+  const WbicSettings& settings() const { return settings_; }
+  WbicSettings& settings() { return settings_; }
+  /// The stacked contact Jacobian of the last tick (3·contacts × nv), for tests.
+  const MatXd& contact_jacobian() const { return J_c_; }
+  const MatXd& mass_matrix() const { return data_.M; }
+  const VecXd& nonlinear_effects() const { return data_.nle; }
+
+ private:
+  struct Task {
+    MatXd J;        ///< m × nv
+    VecXd Jdot_v;   ///< m
+    VecXd error;    ///< m, kinematic position error (unused when !in_position_stage)
+    VecXd xd_des;   ///< m
+    VecXd xdd_cmd;  ///< m
+    bool in_position_stage = true;
+  };
+  void build_tasks(const VecXd& q, const VecXd& v, const WbicCommand& command);
+  void kinematic_stage(const VecXd& q, const VecXd& v);
+  void acceleration_stage(const VecXd& v);
+  void solve_qp(const WbicCommand& command);
+
+  /// Pseudo-inverse of the symmetric positive semidefinite S (thresholded eigen-decomposition).
+  void pinv_psd(const MatXd& S, MatXd& out);
+
+  const Model& model_;
+  WbicSettings settings_;
+  Data<double> data_;
+  Eigen::LLT<MatXd> llt_;
+  MatXd M_inv_, J_c_, N_, N_next_, Jpre_, Jbar_, S_, S_pinv_, I_nv_;
+  VecXd Jc_dot_v_, dq_, qd_cmd_, qdd_;
+  Mat3X<double> J_point_;
+  std::vector<Task> tasks_;
+  int task_count_ = 0;
+  Eigen::SelfAdjointEigenSolver<MatXd> eig_;
+  DenseQpSolver qp_;
+  DenseQp qp_problem_;
+  int max_contacts_;
+  WbicOutput out_;
+};
+
+/// Orientation error of the orientation task: the world-frame rotation vector taking R_WB to R_WB_des.
+Vec3d orientation_error_W(const Mat3d& R_WB_des, const Mat3d& R_WB);
+
+}  // namespace aakd

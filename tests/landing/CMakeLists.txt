@@ -1,0 +1,5 @@
+aakd_test(test_landing_wbic SOURCES test_wbic.cpp LIBS aakd_executor)
+aakd_test(test_landing_mpc SOURCES test_landing_mpc.cpp LIBS aakd_executor)
+aakd_test(test_landing_phase SOURCES test_phase_machine.cpp LIBS aakd_executor)
+aakd_test(test_landing_estimator SOURCES test_state_estimator.cpp LIBS aakd_executor)
+aakd_test(test_landing_drop SOURCES test_drop.cpp LIBS aakd_executor LABELS e2e)

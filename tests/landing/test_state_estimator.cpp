@@ -1,0 +1,66 @@
+// The state estimator on simulated data: the humanoid is dropped 5 cm onto the floor and held by joint PD while
+// the estimator, fed by noisy simulated sensors, starts from a wrong height and velocity. It must converge to the
+// simulator's true base position and velocity.
+#include <gtest/gtest.h>
+
+#include "executor/landing/phase_machine.hpp"
+#include "executor/landing/state_estimator.hpp"
+#include "executor/sim/sensors.hpp"
+#include "executor/sim/simulator.hpp"
+#include "landing_test_models.hpp"
+
+namespace aakd {
+namespace {
+
+using testing::crouched_configuration;
+using testing::landing_humanoid;
+using testing::landing_humanoid_actuators;
+
+TEST(StateEstimator, ConvergesOnSimulatedDropAndStand) {
+  const Model& model = landing_humanoid();
+  SimConfig config;
+  config.sensors.encoder_position.noise_std = 1e-4;   // rad
+  config.sensors.encoder_velocity.noise_std = 0.02;   // rad/s
+  config.sensors.imu_orientation.noise_std = 2e-3;    // rad
+  config.sensors.imu_gyro.noise_std = 0.01;           // rad/s
+  config.sensors.imu_accel.noise_std = 0.1;           // m/s²
+  Simulator sim(model, landing_humanoid_actuators(), config);
+  const VecXd q0 = crouched_configuration(model, 0.05);
+  sim.reset(q0, VecXd::Zero(model.nv));
+  SensorModel sensors(model, config.sensors, config.time_step_s, 3);
+  sensors.record(sim);
+
+  std::vector<JointCommand> hold(model.n_joints);
+  for (int j = 0; j < model.n_joints; ++j) hold[j] = {0, q0[Model::q_index(j)], 0, 200, 4};
+
+  SensorReadings r;
+  sensors.read(r);
+  StateEstimator estimator(model);
+  // Start 3 cm too low and moving: the filter must find the ground.
+  estimator.reset(r, Vec3d(q0[0], q0[1], q0[2] - 0.03), Vec3d(0, 0, 0.3));
+  ContactDebouncer debounce(static_cast<int>(model.foot_contacts().size()), 3);
+
+  double worst_late_position = 0, worst_late_velocity = 0;
+  const int steps = 1500;
+  for (int k = 0; k < steps; ++k) {
+    sim.step(hold);
+    sensors.record(sim);
+    sensors.read(r);
+    estimator.update(r, debounce.update(r.foot_contact), config.time_step_s);
+    if (k >= steps - 500) {  // the last 0.5 s, standing
+      const Vec3d v_true = base_rotation<double>(sim.q()) * sim.v().segment<3>(3);
+      worst_late_position = std::max(worst_late_position, (estimator.position_W() - sim.q().head<3>()).norm());
+      worst_late_velocity = std::max(worst_late_velocity, (estimator.velocity_W() - v_true).norm());
+    }
+  }
+  // Tolerances: the leg kinematics see the IMU's 2 mrad orientation noise through ~0.6 m legs (≈1 mm) and the
+  // sole's few-mm rest penetration; 1 cm and 5 cm/s leave a margin over that but catch a filter that did not converge
+  // from its 3 cm / 0.3 m/s start.
+  EXPECT_LT(worst_late_position, 0.01);
+  EXPECT_LT(worst_late_velocity, 0.05);
+  // The estimate's configuration carries the IMU's orientation and the encoders' joints.
+  EXPECT_LT((estimator.q().tail(model.n_joints) - sim.q().tail(model.n_joints)).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+}  // namespace
+}  // namespace aakd
