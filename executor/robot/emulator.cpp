@@ -44,6 +44,7 @@ MotorBoardEmulator::MotorBoardEmulator(const RobotConfig& config, const Model& m
   if (config.imu.present)
     for (std::uint32_t k = 0; k < 3; ++k) id_used_[config.imu.bus][config.imu.base_id + k] = true;
   if (config.contacts.present) id_used_[config.contacts.bus][config.contacts.id] = true;
+  summary_.on_gantry = options_.gantry;
   if (!options_.faults.silent_joint.empty()) {
     silent_motor_ = model.joint_index(options_.faults.silent_joint);
     if (silent_motor_ < 0)
@@ -99,6 +100,15 @@ void MotorBoardEmulator::on_frame(std::size_t bus, const CanFrame& frame, double
   summary_.motors_in_motor_mode =
       static_cast<int>(std::count_if(motors_.begin(), motors_.end(), [](const Motor& x) { return x.motor_mode; }));
   update_release(now_s);
+  if (summary_.on_gantry) {
+    const double release_kp = kGantryReleaseFraction * config_.safety.ramp_kp;
+    if (std::all_of(motors_.begin(), motors_.end(),
+                    [&](const Motor& x) { return x.motor_mode && x.command.kp >= release_kp; })) {
+      summary_.on_gantry = false;
+      summary_.gantry_release_s = now_s;
+      sim_offset_s_ = now_s - sim_->time();
+    }
+  }
 
   // The Katz firmware replies to every frame it takes, with its state at that moment.
   const EmulatorFaults& faults = options_.faults;
@@ -156,9 +166,17 @@ void MotorBoardEmulator::queue_sensor_frames(double now_s) {
 }
 
 void MotorBoardEmulator::advance_to(double t_s) {
+  if (summary_.on_gantry) {  // held still: time passes, the sensors keep reporting the held state
+    while (next_sensor_s_ <= t_s) {
+      queue_sensor_frames(next_sensor_s_);
+      next_sensor_s_ += options_.sensor_period_s;
+    }
+    summary_.time_s = t_s;
+    return;
+  }
   const double dt = sim_->time_step();
-  while (sim_->time() + (1 - kStepSlack) * dt <= t_s) {
-    const double now = sim_->time();
+  while (sim_offset_s_ + sim_->time() + (1 - kStepSlack) * dt <= t_s) {
+    const double now = sim_offset_s_ + sim_->time();
     for (std::size_t j = 0; j < motors_.size(); ++j) {
       const Motor& m = motors_[j];
       // Out of motor mode, or past the CAN timeout, the driver applies no torque.
@@ -173,17 +191,18 @@ void MotorBoardEmulator::advance_to(double t_s) {
         if (model_.contacts[c].role == ContactRole::Collision && r.contact_normal_force_N[c] > 0) {
           summary_.fell = true;
           summary_.fall_contact = model_.contacts[c].name;
-          summary_.fall_time_s = sim_->time();
+          summary_.fall_time_s = sim_offset_s_ + sim_->time();
           break;
         }
       }
     }
-    if (sim_->time() + kStepSlack * dt >= next_sensor_s_) {
-      queue_sensor_frames(sim_->time());
+    const double after = sim_offset_s_ + sim_->time();
+    if (after + kStepSlack * dt >= next_sensor_s_) {
+      queue_sensor_frames(after);
       next_sensor_s_ += options_.sensor_period_s;
     }
   }
-  summary_.time_s = sim_->time();
+  summary_.time_s = sim_offset_s_ + sim_->time();
 }
 
 void MotorBoardEmulator::take_due(double now_s, std::vector<BusFrame>& out) {
@@ -223,7 +242,7 @@ void serve_emulator(MotorBoardEmulator& emulator, CanBusGroup& device_buses, con
     double t = monotonic_now_s() - start;
     emulator.advance_to(t);
     send_due(emulator, device_buses, t, scratch);
-    const double next_step = emulator.simulator().time() + dt;
+    const double next_step = t + dt;  // physics steps and sensor frames come at about this pace
     const double wait = std::clamp(std::min(next_step, emulator.next_due_s()) - t, 0.0, kMaxIdleWait_s);
     if (auto r = device_buses.receive_any(std::chrono::microseconds(static_cast<long long>(wait * 1e6)))) {
       t = monotonic_now_s() - start;

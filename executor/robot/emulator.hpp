@@ -41,7 +41,14 @@ struct EmulatorOptions {
   EmulatorFaults faults;
   double sensor_period_s = 0.002;  ///< IMU and contact-switch frames, s
   double can_timeout_s = 0.025;    ///< the drivers' CAN_TIMEOUT: commands zeroed after this long without one
+  /// A gantry holds the robot still at q0 (the physics waits) until the host has finished its soft ramp: every
+  /// motor in motor mode with kp ≥ kGantryReleaseFraction · safety.ramp_kp. As in the lab, where a robot is not
+  /// left standing on zero torque while the host starts up. False: the physics runs from the start.
+  bool gantry = true;
 };
+
+/// Fraction of the ramp's final kp at which the gantry lets go (the decoded kp is quantised, truncated).
+inline constexpr double kGantryReleaseFraction = 0.95;
 
 struct EmulatorSummary {
   double time_s = 0;                ///< emulator (simulation) time
@@ -56,6 +63,8 @@ struct EmulatorSummary {
   /// The host engaged the motors (some command with kp > 0) and later released all of them (every motor out of
   /// motor mode or commanded kp = 0 and τ_ff = 0: damping or off), at this time.
   bool engaged = false;
+  bool on_gantry = true;            ///< still held (EmulatorOptions::gantry)
+  double gantry_release_s = 0;      ///< emulator time the gantry let go
   bool released = false;
   double released_at_s = 0;
   /// A collision point (knee, hand, head, torso) touched the terrain while the host was in control (before release).
@@ -112,6 +121,7 @@ class MotorBoardEmulator {
   int silent_motor_ = -1;
   std::vector<std::pair<double, BusFrame>> queue_;  ///< (due time, frame), kept sorted by due time (stable)
   double next_sensor_s_ = 0;
+  double sim_offset_s_ = 0;  ///< emulator time = simulation time + this (the time spent on the gantry)
   std::uint8_t imu_sequence_ = 0;
   std::mt19937_64 rng_;
   EmulatorSummary summary_;

@@ -215,7 +215,12 @@ void RobotBackend::decide(double t) {
         commands_[j] = ramp_command(ramp_from_[j], options_.start_pose[j], supervisor_.time_in_state(t), s);
       break;
     case SafetyState::kRunning: commands_ = controller_commands_; break;
-    case SafetyState::kDamping: std::fill(commands_.begin(), commands_.end(), damping_command(s)); break;
+    case SafetyState::kDamping:
+      for (int j = 0; j < n_; ++j) {
+        commands_[j] = damping_command(s);
+        commands_[j].q_des = readings_.q_joint[j];  // unused at kp = 0; the measured angle keeps the limits quiet
+      }
+      break;
     case SafetyState::kMotorOff:
       send_special(SpecialCommand::kExitMotorMode);
       supervisor_.motor_off_sent();

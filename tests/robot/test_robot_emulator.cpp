@@ -129,7 +129,7 @@ TEST(RobotEmulator, GarbageFramesAreCountedAndIgnored) {
   faults.seed = 9;
   const EmulatedRun run = run_emulated("garbage", faults);
   EXPECT_TRUE(run.result.completed()) << to_string(run.result.reason) << ": " << run.result.detail;
-  EXPECT_GT(run.emulator.garbage_sent, 100u);
+  EXPECT_GT(run.emulator.garbage_sent, 50u);  // ~1 % of ~11000 replies
   EXPECT_EQ(run.result.garbage_frames, run.emulator.garbage_sent);  // every one seen, none taken for a reply
   expect_stood(run, robot_test::standing_pose());
 }

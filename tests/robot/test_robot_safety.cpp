@@ -64,8 +64,8 @@ TEST(Watchdog, SilentMotorTripsOnItsThirdMissedTick) {
 
 TEST(Watchdog, IsolatedMissesAndOverrunsDoNotTrip) {
   Watchdog dog({"a"}, 3, 3);
-  for (int k = 0; k < 100; ++k) EXPECT_FALSE(dog.end_tick({k % 3 != 0}, k % 3 == 0));  // every third tick missed
-  EXPECT_EQ(dog.missed_total(), 34u);
+  for (int k = 0; k < 98; ++k) EXPECT_FALSE(dog.end_tick({k % 3 != 0}, k % 3 == 0));  // every third tick missed
+  EXPECT_EQ(dog.missed_total(), 33u);
   EXPECT_FALSE(dog.end_tick({true}, true));
   EXPECT_FALSE(dog.end_tick({true}, true));
   const auto trip = dog.end_tick({true}, true);
