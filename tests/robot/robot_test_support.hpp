@@ -2,6 +2,7 @@
 // Shared pieces of the robot-backend tests: the shipped humanoid and its robot config, a standing pose and plan,
 // and a lockstep rig (backend + emulator on virtual buses, with a sniffer on every bus that records what the host
 // sent).
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,19 +42,39 @@ inline RobotConfig test_config() {
 /// Knees bent this much (rad): inside the commanded range (the knee's lower limit is 0, the margin 0.02).
 constexpr double kStandingKnee_rad = 0.05;
 
-/// The neutral pose with slightly bent knees, lowered until the lowest foot contact touches the ground.
+/// The neutral pose with slightly bent knees, hips and ankles sharing the bend so that the feet stay flat (the sign
+/// convention of the pitch axes is found by trying), lowered until the feet touch the ground.
 inline VecXd standing_pose() {
   const Model& model = humanoid();
-  VecXd q = neutral_configuration(model);
-  q[Model::q_index(model.joint_index("right_knee"))] = kStandingKnee_rad;
-  q[Model::q_index(model.joint_index("left_knee"))] = kStandingKnee_rad;
   Data<double> data(model);
-  forward_kinematics(model, data, q);
-  double lowest = 1e9;
-  for (int c : model.foot_contacts())
-    lowest = std::min(lowest, point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
-  q[2] -= lowest;
-  return q;
+  auto contact_heights = [&](const VecXd& q) {
+    forward_kinematics(model, data, q);
+    std::vector<double> z;
+    for (int c : model.foot_contacts()) z.push_back(point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
+    return z;
+  };
+  VecXd best;
+  double best_spread = 1e9;
+  for (double hip_sign : {-1.0, 1.0}) {
+    for (double ankle_sign : {-1.0, 1.0}) {
+      VecXd q = neutral_configuration(model);
+      for (const char* side : {"right_", "left_"}) {
+        const std::string s(side);
+        q[Model::q_index(model.joint_index(s + "knee"))] = kStandingKnee_rad;
+        q[Model::q_index(model.joint_index(s + "hip_pitch"))] = hip_sign * kStandingKnee_rad / 2;
+        q[Model::q_index(model.joint_index(s + "ankle"))] = ankle_sign * kStandingKnee_rad / 2;
+      }
+      const auto z = contact_heights(q);
+      const double spread = *std::max_element(z.begin(), z.end()) - *std::min_element(z.begin(), z.end());
+      if (spread < best_spread) {
+        best_spread = spread;
+        best = q;
+      }
+    }
+  }
+  const auto z = contact_heights(best);
+  best[2] -= *std::min_element(z.begin(), z.end());
+  return best;
 }
 
 /// A plan that holds `q` from t = 0 to `duration_s` (joints only matter to the replay controller).

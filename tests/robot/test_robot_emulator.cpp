@@ -90,7 +90,9 @@ TEST(RobotEmulator, StandsStillForASecondAndTheLogValidates) {
   // Measured knee angle while running: the replay target within 0.05 rad (gravity sag under kp 150 N m/rad).
   const Eigen::VectorXd knee = log.column("q/right_knee");
   for (int k = 0; k < log.samples(); ++k)
-    if (log.phase_name(k) == "running") EXPECT_NEAR(knee[k], robot_test::kStandingKnee_rad, 0.05) << k;
+    if (log.phase_name(k) == "running") {
+      EXPECT_NEAR(knee[k], robot_test::kStandingKnee_rad, 0.05) << k;
+    }
 }
 
 TEST(RobotEmulator, TwoPercentDroppedRepliesAreTolerated) {
