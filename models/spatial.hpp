@@ -232,10 +232,12 @@ Vec3<S> so3_log(const Mat3<S>& R) {
   using std::sqrt;
   const Vec3<S> axis_sin(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));  // 2 sin(θ) n
   const S cos_theta = (R.trace() - S(1)) / S(2);
-  const S sin_theta = axis_sin.norm() / S(2);
+  const S sin2_theta = axis_sin.squaredNorm() / S(4);
+  // Small angles: θ n = axis_sin/2 · θ/sin θ with θ/sin θ ≈ 1 + sin²θ/6; no sqrt, so autodiff stays finite at zero.
+  if (sin2_theta < S(1e-12) && cos_theta > S(0)) return axis_sin / S(2) * (S(1) + sin2_theta / S(6));
+  const S sin_theta = sqrt(sin2_theta);
   const S theta = atan2(sin_theta, cos_theta);
   if (sin_theta < S(1e-6)) {
-    if (cos_theta > S(0)) return axis_sin / S(2) * (S(1) + theta * theta / S(6));
     // Near π: the axis from the symmetric part, sign from the skew part.
     const Mat3<S> B = (R + Mat3<S>::Identity()) / S(2);
     int k = 0;
