@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job on the shipped robot and motion, from a fresh Debian 12 machine: installs packages, builds, then runs
-# the pipeline and prints what each stage did. Outputs go to out/ (override with AAKD_OUT=dir).
+# The main job on the shipped robot and motion, from a fresh Debian 12 machine: installs packages, builds, then
+# plans the front flip (AAKD), validates the plan against the motor model, simulates it, validates the simulated
+# torques and writes an HTML report. Outputs go to out/ (override with AAKD_OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -8,6 +9,22 @@ AAKD=build/cli/aakd
 OUT=${AAKD_OUT:-out}
 mkdir -p "$OUT"
 ROBOT=models/robots/mit_humanoid.urdf
+MOTION=problems/motions/frontflip.yaml
 
 echo "== 1. robot model: $ROBOT"
-"$AAKD" model inspect "$ROBOT"
+"$AAKD" model inspect "$ROBOT" | head -4
+echo
+echo "== 2. plan: $MOTION (AAKD, Ipopt; progress on stderr)"
+"$AAKD" plan "$MOTION" -o "$OUT/frontflip.csv"
+echo
+echo "== 3. validate the plan: exact inverse-dynamics torques against the actuator envelope"
+"$AAKD" validate "$OUT/frontflip.csv" --model "$ROBOT" --plot "$OUT/plots" || echo "(validation reported violations)"
+echo
+echo "== 4. simulate the plan (replay controller: joint PD + the plan's torques)"
+"$AAKD" simulate "$OUT/frontflip.csv" --model "$ROBOT" -o "$OUT/frontflip.sim.csv" || echo "(simulation reported a failure)"
+echo
+echo "== 5. validate the simulated torques"
+"$AAKD" validate "$OUT/frontflip.sim.csv" --model "$ROBOT" || echo "(validation reported violations)"
+echo
+echo "== 6. report: $OUT/frontflip.html (open it in a browser)"
+"$AAKD" report "$OUT/frontflip.csv" "$OUT/frontflip.sim.csv" --robot "$ROBOT" -o "$OUT/frontflip.html"
