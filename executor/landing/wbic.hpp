@@ -39,8 +39,12 @@ struct WbicGains {
 
 struct WbicSettings {
   WbicGains gains;
-  double weight_floating_base = 0.1;  ///< W_fb (Cheetah's default)
-  double weight_reaction_force = 1.0; ///< W_rf
+  /// W_fb, on δ_fb in (m/s², rad/s²)². Cheetah's 0.1 against W_rf = 1 on newtons makes the QP give up the task
+  /// accelerations rather than move a force (1 m/s² of base acceleration costs 0.1, the 25 N that would produce it on
+  /// a 25 kg robot 625): the commanded (q̈, f) then violate the contact constraint, and in the drop test the humanoid
+  /// tipped over its toes within 2 s. At 1000 the forces absorb the task corrections and it stands (docs/landing.md).
+  double weight_floating_base = 1000;
+  double weight_reaction_force = 1.0; ///< W_rf, on δ_f in N²
   double friction_coefficient = 0.6;  ///< μ used by the controller (below the simulated floor's worst case)
   double max_normal_force_N = 1500;   ///< f_z,max per contact point
   /// Relative eigenvalue threshold of the pseudo-inverses: eigenvalues of J Jᵀ (or J M⁻¹ Jᵀ) below this fraction of

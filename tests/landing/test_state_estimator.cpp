@@ -1,4 +1,4 @@
-// The state estimator on simulated data: the humanoid is dropped 5 cm onto the floor and held by joint PD while
+// The state estimator on simulated data: the humanoid is dropped 5 cm onto the floor and held upright by joint PD while
 // the estimator, fed by noisy simulated sensors, starts from a wrong height and velocity. It must converge to the
 // simulator's true base position and velocity.
 #include <gtest/gtest.h>
@@ -25,7 +25,16 @@ TEST(StateEstimator, ConvergesOnSimulatedDropAndStand) {
   config.sensors.imu_gyro.noise_std = 0.01;           // rad/s
   config.sensors.imu_accel.noise_std = 0.1;           // m/s²
   Simulator sim(model, landing_humanoid_actuators(), config);
-  const VecXd q0 = crouched_configuration(model, 0.05);
+  // Straight legs (a crouch under joint PD alone would topple): the neutral pose, soles 5 cm up.
+  VecXd q0 = crouched_configuration(model, 0.05);
+  q0.tail(model.n_joints).setZero();
+  Data<double> data(model);
+  forward_kinematics(model, data, q0);
+  double lowest = 1e9;
+  for (int c : model.foot_contacts()) {
+    lowest = std::min(lowest, point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
+  }
+  q0[2] += 0.05 - lowest;
   sim.reset(q0, VecXd::Zero(model.nv));
   SensorModel sensors(model, config.sensors, config.time_step_s, 3);
   sensors.record(sim);
@@ -51,8 +60,10 @@ TEST(StateEstimator, ConvergesOnSimulatedDropAndStand) {
       const Vec3d v_true = base_rotation<double>(sim.q()) * sim.v().segment<3>(3);
       worst_late_position = std::max(worst_late_position, (estimator.position_W() - sim.q().head<3>()).norm());
       worst_late_velocity = std::max(worst_late_velocity, (estimator.velocity_W() - v_true).norm());
+
     }
   }
+  EXPECT_LT((sim.q().head<3>() - q0.head<3>()).head<2>().norm(), 0.05) << "the robot did not stand still";
   // Tolerances: the leg kinematics see the IMU's 2 mrad orientation noise through ~0.6 m legs (≈1 mm) and the
   // sole's few-mm rest penetration; 1 cm and 5 cm/s leave a margin over that but catch a filter that did not converge
   // from its 3 cm / 0.3 m/s start.
