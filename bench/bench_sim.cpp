@@ -31,7 +31,10 @@ constexpr int kSettleSteps = 1000;  ///< 1 s to land and settle before timing
 constexpr double kFootClearance_m = 0.002;
 constexpr double kFlightHeight_m = 100;
 /// Flights restart from the top every so many steps (untimed), so that the robot never reaches the floor.
-constexpr int kFlightResetSteps = 500;
+constexpr int kResetSteps = 500;
+/// MuJoCo's standing robot restarts from its settled state (with its solver warm start) this often: its soft
+/// contacts let the PD-held neutral pose tip over in pitch within a second or two (ours stays upright indefinitely).
+constexpr int kMujocoStandingResetSteps = 200;
 
 const std::string& urdf_path() {
   static const std::string path = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
@@ -78,11 +81,12 @@ void run_ours(benchmark::State& state, bool flying) {
   const VecXd v0 = VecXd::Zero(s.model.nv);
   sim.reset(q, v0);
   for (int k = 0; k < kSettleSteps && !flying; ++k) sim.step(s.hold);
+  const VecXd q_start = sim.q(), v_start = sim.v();
   long long steps = 0, sweeps = 0;
   for (auto _ : state) {
-    if (flying && steps % kFlightResetSteps == 0) {
+    if (flying && steps % kResetSteps == 0) {
       state.PauseTiming();
-      sim.reset(q, v0);
+      sim.reset(q_start, v_start);
       state.ResumeTiming();
     }
     sim.step(s.hold);
@@ -126,7 +130,6 @@ struct MujocoSim {
   int base_q = 0;
   std::vector<int> qpos, dof;
   std::vector<double> q_hold;
-  std::vector<double> qpos0;  ///< start state (qpos)
   ~MujocoSim() {
     if (d) mj_deleteData(d);
     if (m) mj_deleteModel(m);
@@ -187,7 +190,6 @@ void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
     sim.d->qpos[sim.qpos.back()] = sim.q_hold.back();
   }
   if (!contacts) sim.d->qpos[base_q + 2] += kFlightHeight_m;
-  sim.qpos0.assign(sim.d->qpos, sim.d->qpos + sim.m->nq);
 }
 
 void run_mujoco(benchmark::State& state, bool contacts) {
@@ -202,12 +204,18 @@ void run_mujoco(benchmark::State& state, bool contacts) {
     sim.pd();
     mj_step(sim.m, sim.d);
   }
+  const std::vector<double> qpos_start(sim.d->qpos, sim.d->qpos + sim.m->nq);
+  const std::vector<double> qvel_start(sim.d->qvel, sim.d->qvel + sim.m->nv);
+  const std::vector<double> warm_start(sim.d->qacc_warmstart, sim.d->qacc_warmstart + sim.m->nv);
+  const int reset_every = contacts ? kMujocoStandingResetSteps : kResetSteps;
   long long steps = 0;
   for (auto _ : state) {
-    if (!contacts && steps % kFlightResetSteps == 0) {
+    if (steps % reset_every == 0) {
       state.PauseTiming();
       mj_resetData(sim.m, sim.d);
-      std::copy(sim.qpos0.begin(), sim.qpos0.end(), sim.d->qpos);
+      std::copy(qpos_start.begin(), qpos_start.end(), sim.d->qpos);
+      std::copy(qvel_start.begin(), qvel_start.end(), sim.d->qvel);
+      std::copy(warm_start.begin(), warm_start.end(), sim.d->qacc_warmstart);
       state.ResumeTiming();
     }
     sim.pd();
