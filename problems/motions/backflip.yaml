@@ -20,4 +20,4 @@ terrain:
   friction: 0.8
   boxes:
     - {center: [0.2, 0.0, 0.2], size: [0.6, 1.0, 0.4], yaw: 0.0}
-solver: {max_iterations: 1500, tolerance: 1.0e-4, max_wall_time_s: 600}
+solver: {max_iterations: 1500, tolerance: 1.0e-4, max_wall_time_s: 1800}

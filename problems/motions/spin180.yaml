@@ -18,4 +18,4 @@ terminal:
 terrain:
   ground_height: 0.0
   friction: 0.8
-solver: {max_iterations: 1500, tolerance: 1.0e-4, max_wall_time_s: 600}
+solver: {max_iterations: 1500, tolerance: 1.0e-4, max_wall_time_s: 1800}
