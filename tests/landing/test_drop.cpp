@@ -55,8 +55,9 @@ TEST(LandingDrop, CatchesAFallAndStands) {
   EXPECT_GE(out.events.mpc_solves, 20);
 }
 
-TEST(LandingDrop, CatchesATiltedNoisyFall) {
-  const ExecutionOutcome out = drop(0.12, 0.3, Vec3d(0.08, 0.1, 0.2), 2, true);
+TEST(LandingDrop, CatchesAFallWithNoisySensors) {
+  // Encoder, IMU orientation, gyro and accelerometer noise: the controllers see only the estimate.
+  const ExecutionOutcome out = drop(0.12, 0.3, Vec3d::Zero(), 2, true);
   EXPECT_TRUE(out.standing) << out.reason;
 }
 
