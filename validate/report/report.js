@@ -439,17 +439,17 @@
     for (let i = 0; i < xs.length; ++i) out.push({x: xs[i], y: ys[i]});
     return out;
   };
-  function plotBox(grid, title) {
+  function plotBox(grid) {
     const box = el('div', {class: 'plot'});
     grid.append(box);
     return box;
   }
   function emptyPlot(grid, title, why) {
-    const box = plotBox(grid, title);
+    const box = plotBox(grid);
     box.append(el('div', {class: 'empty', text: title + ': ' + why}));
   }
   function timeChart(grid, title, yLabel, datasets, legend = true) {
-    const box = plotBox(grid, title);
+    const box = plotBox(grid);
     const canvas = el('canvas', {});
     box.append(canvas);
     const chart = new Chart(canvas, {
@@ -530,7 +530,7 @@
         markers.push({marker, s});
       });
       if (!ds.length) { emptyPlot(planeGrid, joint, 'no speed or torque channel'); return; }
-      const box = plotBox(planeGrid, joint);
+      const box = plotBox(planeGrid);
       const canvas = el('canvas', {});
       box.append(canvas);
       const chart = new Chart(canvas, {

@@ -370,10 +370,10 @@ json envelopes_json(const ReportRobot& robot, const SampleSeries& s) {
   const std::vector<size_t> act = actuator_indices(robot.model, actuators);
   for (size_t j = 0; j < act.size(); ++j) {
     json curves = json::array();
+    const double w_max = actuators.no_load_speed(act[j], nominal);
+    std::vector<double> speeds(kEnvelopeSpeeds);
+    for (int i = 0; i < kEnvelopeSpeeds; ++i) speeds[i] = w_max * (2.0 * i / (kEnvelopeSpeeds - 1) - 1);
     for (double bus : voltages) {
-      const double w_max = actuators.no_load_speed(act[j], nominal);
-      std::vector<double> speeds(kEnvelopeSpeeds);
-      for (int i = 0; i < kEnvelopeSpeeds; ++i) speeds[i] = w_max * (2.0 * i / (kEnvelopeSpeeds - 1) - 1);
       const SampledEnvelope env = actuators.envelope(act[j], bus, speeds);
       json speed = json::array(), lo = json::array(), hi = json::array();
       for (size_t i = 0; i < env.speed.size(); ++i) {
@@ -452,8 +452,8 @@ json series_json(const Trajectory& traj, const SampleSeries& s, const ReportOpti
   return out;
 }
 
-json trajectory_json(const ReportTrajectory& rt, const ReportRobot& robot, const Terrain& terrain,
-                     const ReportOptions& options, Data<double>& data) {
+json trajectory_json(const ReportTrajectory& rt, const std::string& motion, const ReportRobot& robot,
+                     const Terrain& terrain, const ReportOptions& options, Data<double>& data) {
   const Trajectory& traj = rt.trajectory;
   const TrajectoryMetadata& m = traj.metadata;
   const SampleSeries s = compute_series(rt, robot, terrain, options, data);
@@ -465,7 +465,7 @@ json trajectory_json(const ReportTrajectory& rt, const ReportRobot& robot, const
           {"complete", m.complete},
           {"producer", m.producer},
           {"created_utc", m.created_utc},
-          {"motion", read_motion_spec(rt).name},
+          {"motion", motion},
           {"solver", {{"status", m.solver_status}, {"statistics", statistics}}},
           {"notes", m.notes},
           {"samples", traj.samples()},
@@ -499,18 +499,21 @@ std::string report_data_json(std::span<const ReportTrajectory> trajectories, con
     terrain = *options.terrain;
     terrain_found = true;
   }
+  std::vector<MotionSpecInfo> specs;
   for (const ReportTrajectory& rt : trajectories) {
-    MotionSpecInfo info = read_motion_spec(rt);
-    if (motion.empty()) motion = info.name;
-    if (!terrain_found && info.terrain) {
-      terrain = *info.terrain;
+    specs.push_back(read_motion_spec(rt));
+    if (motion.empty()) motion = specs.back().name;
+    if (!terrain_found && specs.back().terrain) {
+      terrain = *specs.back().terrain;
       terrain_found = true;
     }
   }
 
   Data<double> data(robot.model);
   json traj = json::array();
-  for (const ReportTrajectory& rt : trajectories) traj.push_back(trajectory_json(rt, robot, terrain, options, data));
+  for (size_t i = 0; i < trajectories.size(); ++i) {
+    traj.push_back(trajectory_json(trajectories[i], specs[i].name, robot, terrain, options, data));
+  }
 
   json libraries = json::array();
   for (const report_assets::EmbeddedLibrary& lib : report_assets::libraries()) {

@@ -48,8 +48,12 @@ std::string render_report_html(std::span<const ReportTrajectory> trajectories, c
 
   std::string title = options.title;
   if (title.empty()) title = "aakd report";
+  size_t inlined = data.size();
+  for (const report_assets::EmbeddedLibrary& lib : report_assets::libraries()) {
+    for (std::string_view chunk : lib.chunks) inlined += chunk.size();
+  }
   std::string html;
-  html.reserve(data.size() + (2 << 20));
+  html.reserve(inlined + (inlined >> 4));  // + the page script, style and markup
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   html += "<meta name=\"generator\" content=\"" + escape_html(options.generator) + "\">\n";
   html += "<title>" + escape_html(title) + "</title>\n";
