@@ -2,7 +2,9 @@
 // runs a plan in the simulator (docs/simulator.md) and logs the run in the trajectory format.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -87,7 +89,8 @@ int run_simulate(const SimulateOptions& options) {
     printed_progress = true;
   };
 
-  const std::filesystem::path log_path = options.output.empty() ? default_log_path(options.plan) : options.output;
+  const std::filesystem::path log_path =
+      options.output.empty() ? default_log_path(options.plan) : std::filesystem::path(options.output);
   SimLogWriter log(log_path, sim, std::string("aakd simulate ") + AAKD_VERSION,
                    {{"plan", options.plan},
                     {"controller", controller.name()},
