@@ -8,7 +8,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev python3-can socat
-  libjs-three libjs-chart.js
+  libjs-three libjs-chart.js libpng-dev
 )
 # Extra packages a caller may ask for (for example the browser test): scripts/setup.sh chromium
 PACKAGES+=("$@")
