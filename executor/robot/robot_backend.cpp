@@ -97,6 +97,7 @@ RobotBackend::RobotBackend(const RobotConfig& config, const Model& model, CanBus
   commands_.resize(n_);
   controller_commands_.resize(n_);
   ramp_from_ = Eigen::VectorXd::Zero(n_);
+  voltage_scratch_.reserve(n_);
 
   if (!options.log_path.empty()) {
     TrajectoryMetadata meta = metadata_for(model, TrajectoryKind::Log);
@@ -113,6 +114,12 @@ RobotBackend::RobotBackend(const RobotConfig& config, const Model& model, CanBus
     channels.contact_active = config.contacts.present;
     channels.extra = true;
     log_ = std::make_unique<TrajectoryLogWriter>(options.log_path, std::move(meta), channels);
+    log_sample_.q = Eigen::VectorXd::Zero(model.nq);
+    log_sample_.v = Eigen::VectorXd::Zero(model.nv);
+    log_sample_.tau = Eigen::VectorXd::Zero(n_);
+    if (config.contacts.present)
+      log_sample_.contact_active = Eigen::VectorXi::Zero(static_cast<Eigen::Index>(model.foot_contacts().size()));
+    log_sample_.extra = Eigen::VectorXd::Zero(kExtraPerJoint * n_ + kGlobalChannels);
   }
 }
 
@@ -159,7 +166,8 @@ void RobotBackend::close_tick(bool overrun, double t) {
 
 void RobotBackend::decide(double t) {
   readings_.time_s = t;
-  std::vector<double> volts;
+  std::vector<double>& volts = voltage_scratch_;
+  volts.clear();
   for (const auto& v : voltage_)
     if (v) volts.push_back(*v);
   if (!volts.empty()) {
@@ -320,26 +328,22 @@ std::uint64_t RobotBackend::transport_garbage() const {
 void RobotBackend::log_tick(double t, double wake_latency_s, int missed_periods) {
   if (!log_) return;
   static_assert(kExtraPerJoint == 7, "extra_channels() writes seven channels per joint");
-  TrajectorySample s;
+  TrajectorySample& s = log_sample_;  // sized once in the constructor: no allocation per tick
   s.time = t;
   s.phase = static_cast<int>(supervisor_.state());
-  s.q = Eigen::VectorXd::Zero(model_.nq);
   s.q.segment<4>(3) = readings_.imu.quat_WB;
   s.q.tail(n_) = readings_.q_joint;
-  s.v = Eigen::VectorXd::Zero(model_.nv);
   s.v.head<3>() = readings_.imu.omega_B;
   s.v.tail(n_) = readings_.qd_joint;
   s.tau = tau_joint_;
-  if (config_.contacts.present) {
-    s.contact_active.resize(static_cast<Eigen::Index>(readings_.foot_contact.size()));
-    for (std::size_t i = 0; i < readings_.foot_contact.size(); ++i)
-      s.contact_active[static_cast<Eigen::Index>(i)] = readings_.foot_contact[i] ? 1 : 0;
-  }
-  s.extra.resize(kExtraPerJoint * n_ + kGlobalChannels);
+  for (std::size_t i = 0; i < readings_.foot_contact.size() && config_.contacts.present; ++i)
+    s.contact_active[static_cast<Eigen::Index>(i)] = readings_.foot_contact[i] ? 1 : 0;
+  // Ticks that sent special frames (enter / exit motor mode) or nothing log zero commands.
+  const SafetyState state = supervisor_.state();
+  const bool sent_command = state != SafetyState::kMotorOff && state != SafetyState::kDone &&
+                            !(state == SafetyState::kPreflight && ticks_ == 0);
   for (int j = 0; j < n_; ++j) {
     const JointCommand& c = commands_[j];
-    const bool sent_command = supervisor_.state() != SafetyState::kMotorOff && supervisor_.state() != SafetyState::kDone &&
-                              !(supervisor_.state() == SafetyState::kPreflight && ticks_ == 0);
     double* e = s.extra.data() + kExtraPerJoint * j;
     e[0] = sent_command ? c.tau_ff : 0;
     e[1] = sent_command ? c.q_des : 0;

@@ -28,6 +28,7 @@
 #include "executor/robot/robot_config.hpp"
 #include "executor/robot/rt_loop.hpp"
 #include "executor/robot/safety.hpp"
+#include "trajectories/trajectory.hpp"
 
 namespace aakd {
 
@@ -139,6 +140,8 @@ class RobotBackend {
   std::vector<std::string> preflight_problems_;
   double running_since_s_ = 0, running_time_s_ = 0;
   int ticks_ = 0;
+  std::vector<double> voltage_scratch_;   ///< for the median, reserved for n
+  TrajectorySample log_sample_;           ///< the row being logged, sized once
   std::unique_ptr<TrajectoryLogWriter> log_;
 };
 

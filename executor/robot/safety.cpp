@@ -110,7 +110,8 @@ std::optional<WatchdogTrip> Watchdog::end_tick(const std::vector<bool>& replied,
 
 std::vector<std::string> preflight_problems(const RobotConfig& config, std::span<const PreflightReading> readings,
                                             const Eigen::VectorXd& start_pose) {
-  AAKD_DEMAND(readings.size() == config.motors.size() && start_pose.size() == static_cast<Eigen::Index>(readings.size()),
+  AAKD_DEMAND(readings.size() == config.motors.size() &&
+                  start_pose.size() == static_cast<Eigen::Index>(readings.size()),
               "preflight: one reading and one start angle per joint");
   const SafetySettings& s = config.safety;
   std::vector<std::string> problems;

@@ -50,7 +50,8 @@ inline VecXd standing_pose() {
   auto contact_heights = [&](const VecXd& q) {
     forward_kinematics(model, data, q);
     std::vector<double> z;
-    for (int c : model.foot_contacts()) z.push_back(point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
+    for (int c : model.foot_contacts())
+      z.push_back(point_position(data, model.contacts[c].body, model.contacts[c].p_B).z());
     return z;
   };
   VecXd best;

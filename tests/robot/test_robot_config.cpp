@@ -106,7 +106,8 @@ TEST(RobotConfig, ErrorsNameFileLineAndField) {
                             "zero_offset_rad: -1.1, belt_ratio: 1.555}\n", "")),
               HasSubstr("model joint 'left_elbow' has no motor"));
   EXPECT_THAT(error_of(with("  left_elbow:  ", "  left_elbw:   ")), HasSubstr("no joint 'left_elbw' in the model"));
-  EXPECT_THAT(error_of(with("right_ankle:          {bus: right_leg, id: 5", "right_ankle:          {bus: right_leg, id: 4")),
+  EXPECT_THAT(error_of(with("right_ankle:          {bus: right_leg, id: 5",
+                            "right_ankle:          {bus: right_leg, id: 4")),
               HasSubstr("CAN id 4 on bus 'right_leg' is already used by joint 'right_knee'"));
   EXPECT_THAT(error_of(with("right_ankle:          {bus: right_leg", "right_ankle:          {bus: right_foot")),
               HasSubstr("expected one of the buses (right_leg, left_leg, right_arm, left_arm), got 'right_foot'"));
@@ -130,7 +131,8 @@ TEST(RobotConfig, ErrorsNameFileLineAndField) {
   EXPECT_THAT(error_of(with("  motor_off_repeats: 3", "  motor_off_repeats: 3\n  speed_of_light: 1")),
               HasSubstr("unknown field 'safety.speed_of_light'"));
   EXPECT_THAT(error_of(with("  priority: 80", "  priority: 100")), HasSubstr("expected a SCHED_FIFO priority 1…99"));
-  EXPECT_THAT(error_of(with("firmware: katz_stm32\n    torque: [-72, 72]", "firmware: cubemars\n    reply_effort: [-40, 40]\n    torque: [-72, 72]")),
+  EXPECT_THAT(error_of(with("firmware: katz_stm32\n    torque: [-72, 72]",
+                            "firmware: cubemars\n    reply_effort: [-40, 40]\n    torque: [-72, 72]")),
               HasSubstr("cubemars replies report current"));
 }
 

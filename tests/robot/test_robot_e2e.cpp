@@ -13,6 +13,7 @@
 
 #include "executor/can/slcan.hpp"
 #include "executor/replay_controller.hpp"
+#include "executor/robot/rt_loop.hpp"
 #include "executor/sim/simulator.hpp"
 #include "robot_test_support.hpp"
 #include "trajectories/trajectory_io.hpp"
@@ -45,7 +46,15 @@ PtyRun run_over_ptys(const EmulatorFaults& faults, const std::string& name) {
   eo.faults = faults;
   MotorBoardEmulator emulator(config, humanoid(), robot_test::humanoid_actuators(), eo);
   std::atomic<bool> stop{false};
-  std::thread emulator_thread([&] { serve_emulator(emulator, device, [&] { return stop.load(); }); });
+  // The emulator stands for the motor boards, which answer within microseconds: on a loaded machine it needs
+  // SCHED_FIFO too (below the loop's priority), or its replies come late. Refused: the test runs without it.
+  std::thread emulator_thread([&] {
+    RealtimeSettings rt;
+    rt.priority = config.realtime.priority - 1;
+    rt.lock_memory = false;
+    apply_realtime_settings(rt);
+    serve_emulator(emulator, device, [&] { return stop.load(); });
+  });
 
   PtyRun run;
   try {
