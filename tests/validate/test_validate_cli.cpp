@@ -122,7 +122,9 @@ TEST_F(ValidateCliTest, BadInputExitsTwoNamingTheFile) {
   // A plan without contact forces.
   ChannelSet ch;
   ch.v = ch.vdot = ch.tau = true;
-  Trajectory bare = make_trajectory(metadata_for(model, TrajectoryKind::Plan), 3, ch);
+  TrajectoryMetadata meta = metadata_for(model, TrajectoryKind::Plan);
+  meta.phase_names = {"standing"};
+  Trajectory bare = make_trajectory(std::move(meta), 3, ch);
   for (int k = 0; k < 3; ++k) bare.time[k] = k * test::kFixtureDt_s;
   const fs::path bare_path = dir_ / "bare.csv";
   write_trajectory(bare, bare_path);

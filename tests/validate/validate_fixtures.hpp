@@ -1,6 +1,7 @@
 #pragma once
 // Hand-built trajectories of the shipped MIT Humanoid for the validator tests.
 #include <string>
+#include <utility>
 
 #include "models/actuators.hpp"
 #include "models/dynamics.hpp"
@@ -49,7 +50,9 @@ inline VecXd standing_forces(const Model& model, const VecXd& q) {
 inline Trajectory standing_plan(const Model& model, int N, TrajectoryKind kind = TrajectoryKind::Plan) {
   ChannelSet ch;
   ch.v = ch.vdot = ch.tau = ch.contact_active = ch.contact_p_W = ch.contact_f_W = true;
-  Trajectory traj = make_trajectory(metadata_for(model, kind), N, ch);
+  TrajectoryMetadata meta = metadata_for(model, kind);
+  meta.phase_names = {"standing"};
+  Trajectory traj = make_trajectory(std::move(meta), N, ch);
   const VecXd q = standing_configuration(model);
   const VecXd f = standing_forces(model, q);
   Data<double> data(model);
