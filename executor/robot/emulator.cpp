@@ -240,7 +240,10 @@ void serve_emulator(MotorBoardEmulator& emulator, CanBusGroup& device_buses, con
   const double dt = emulator.simulator().time_step();
   while (!stop()) {
     double t = monotonic_now_s() - start;
-    emulator.advance_to(t);
+    // Frames first, then at most one physics step: the drivers answer within microseconds, the physics can wait.
+    while (auto r = device_buses.receive_any(std::chrono::microseconds::zero())) emulator.on_frame(r->bus, r->frame, t);
+    send_due(emulator, device_buses, t, scratch);
+    emulator.advance_to(std::min(t, emulator.summary().time_s + dt));
     send_due(emulator, device_buses, t, scratch);
     const double next_step = t + dt;  // physics steps and sensor frames come at about this pace
     const double wait = std::clamp(std::min(next_step, emulator.next_due_s()) - t, 0.0, kMaxIdleWait_s);
