@@ -13,6 +13,8 @@ struct ExitCode {
 };
 
 void add_model_verb(CLI::App& app, ExitCode& exit_code);
+void add_emulate_verb(CLI::App& app, ExitCode& exit_code);
+void add_robot_verb(CLI::App& app, ExitCode& exit_code);
 void add_dyno_verb(CLI::App& app, ExitCode& exit_code);
 void add_fit_verb(CLI::App& app, ExitCode& exit_code);
 void add_report_verb(CLI::App& app, ExitCode& exit_code);
