@@ -109,6 +109,10 @@ int run_emulate(const EmulateOptions& o) {
             << " buses; Ctrl-C to stop" << std::endl;
 
   MotorBoardEmulator emulator(config, model, actuators, eo);
+  // Motor boards answer within microseconds: run just below the host loop's priority (when permitted).
+  RealtimeSettings rt = config.realtime;
+  rt.priority = std::max(1, rt.priority - 1);
+  for (const std::string& note : apply_realtime_settings(rt).notes) std::cerr << "emulate: note: " << note << "\n";
   StopSignals signals;
   const double start = monotonic_now_s();
   try {
