@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   aakd::cli::add_report_verb(app, exit_code);
   aakd::cli::add_simulate_verb(app, exit_code);
   aakd::cli::add_validate_verb(app, exit_code);
+  aakd::cli::add_execute_verb(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -20,5 +20,6 @@ void add_fit_verb(CLI::App& app, ExitCode& exit_code);
 void add_report_verb(CLI::App& app, ExitCode& exit_code);
 void add_simulate_verb(CLI::App& app, ExitCode& exit_code);
 void add_validate_verb(CLI::App& app, ExitCode& exit_code);
+void add_execute_verb(CLI::App& app, ExitCode& exit_code);
 
 }  // namespace aakd::cli
