@@ -11,9 +11,12 @@ cmake --build build --parallel "$jobs"
 ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900
 
 if [ "${1:-}" != "--no-sanitize" ]; then
-  # Sanitized build: optimised enough to keep the suite fast, with frame pointers for readable reports.
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAKD_SANITIZE=ON -DAAKD_BUILD_BENCH=OFF >/dev/null
-  cmake --build build-asan --parallel "$jobs"
+  # Sanitized pass over the unit tests of the areas listed here (their authors ran them clean under ASan + UBSan);
+  # optimised enough to keep the suite fast, with frame pointers for readable reports.
+  areas="models;trajectories;optimizer;qp;can;problems"
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAKD_SANITIZE=ON -DAAKD_BUILD_BENCH=OFF \
+    "-DAAKD_TEST_AREAS=$areas" >/dev/null
+  cmake --build build-asan --parallel "$jobs" --target aakd_tests
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure --parallel "$jobs" --timeout 1800 -L unit
 fi

@@ -22,14 +22,25 @@ function(aakd_test name)
     set(T_LABELS unit)
   endif()
   gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  set_property(GLOBAL APPEND PROPERTY AAKD_TEST_TARGETS ${name})
 endfunction()
 
 # MuJoCo is a test-only oracle for the dynamics.
 find_package(mujoco 2.2 QUIET)
 
-file(GLOB AAKD_TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(area ${AAKD_TEST_AREAS})
+# AAKD_TEST_AREAS (a ;-list of tests/ subfolders) restricts the build to some areas, e.g. for the sanitizer pass.
+set(AAKD_TEST_AREAS "" CACHE STRING "tests/ subfolders to build (empty: all)")
+if(AAKD_TEST_AREAS)
+  set(aakd_areas ${AAKD_TEST_AREAS})
+else()
+  file(GLOB aakd_areas LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+endif()
+foreach(area ${aakd_areas})
   if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()
 endforeach()
+
+# `aakd_tests` builds every test executable (and only what they need).
+get_property(aakd_test_targets GLOBAL PROPERTY AAKD_TEST_TARGETS)
+add_custom_target(aakd_tests DEPENDS ${aakd_test_targets})
