@@ -26,6 +26,8 @@ constexpr char kLowVoltageColor[] = "#9467bd";
 constexpr char kViolationColor[] = "#d62728";
 constexpr char kPhaseColor[] = "#bbbbbb";
 constexpr double kPointRadius_px = 2.0;
+/// The low-voltage envelope is drawn only when the droop is visible at this scale (V).
+constexpr double kVisibleDroop_V = 0.5;
 
 SvgPanel panel(std::string title, std::string x_label, std::string y_label) {
   SvgPanel p;
@@ -126,7 +128,7 @@ SvgPanel torque_speed_panel(const JointActuatorModel& actuators, const TorqueVal
     p.series.push_back(line("", env.speed, env.min_torque, color));
   };
   add_envelope(v_open, kLimitColor);
-  if (r.min_voltage_V < v_open) add_envelope(r.min_voltage_V, kLowVoltageColor);
+  if (r.min_voltage_V < v_open - kVisibleDroop_V) add_envelope(r.min_voltage_V, kLowVoltageColor);
   SvgSeries samples = dots("samples", kJudgedColor, kPointRadius_px);
   samples.x = to_vector(r.speed.col(j));
   samples.y = to_vector(r.verdict_tau.col(j));
