@@ -3,6 +3,7 @@
 // SIGINT/SIGTERM or --duration, then prints what the simulated robot did.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <map>

@@ -125,8 +125,10 @@ std::vector<std::string> preflight_problems(const RobotConfig& config, std::span
       continue;
     }
     const JointSafetyLimits& l = config.limits[j];
-    // The model's limits (the commanded range widened by the margin), where the robot may legitimately rest.
-    const double lower = l.lower_rad - s.position_margin_rad, upper = l.upper_rad + s.position_margin_rad;
+    // The model's limits (the commanded range widened by the margin) plus the trip margin, as while running: a
+    // joint resting on its stop reads a little beyond it (encoder quantum, calibration).
+    const double widen = s.position_margin_rad + s.position_trip_margin_rad;
+    const double lower = l.lower_rad - widen, upper = l.upper_rad + widen;
     if (!(r.q_joint >= lower && r.q_joint <= upper))
       problems.push_back(fmt::format("joint '{}': at {:.3f} rad, outside its limits [{:.3f}, {:.3f}] (check "
                                      "zero_offset_rad and direction)", m.joint, r.q_joint, lower, upper));

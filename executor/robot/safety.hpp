@@ -98,7 +98,8 @@ struct PreflightReading {
   std::optional<double> bus_voltage;  ///< V, when the firmware reports it
 };
 
-/// Every pre-flight problem, one message each (empty: go): silent motors, positions beyond limits or farther than
+/// Every pre-flight problem, one message each (empty: go): silent motors, positions beyond the model's limits by more
+/// than position_trip_margin_rad or farther than
 /// start_pose_tolerance_rad from `start_pose` (dim n), bus voltage outside [min, max] (median of the reports).
 std::vector<std::string> preflight_problems(const RobotConfig& config, std::span<const PreflightReading> readings,
                                             const Eigen::VectorXd& start_pose);
