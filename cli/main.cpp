@@ -10,14 +10,15 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   aakd::cli::ExitCode exit_code;
   aakd::cli::add_model_verb(app, exit_code);
-  aakd::cli::add_emulate_verb(app, exit_code);
-  aakd::cli::add_robot_verb(app, exit_code);
+  aakd::cli::add_plan_verb(app, exit_code);
   aakd::cli::add_dyno_verb(app, exit_code);
   aakd::cli::add_fit_verb(app, exit_code);
-  aakd::cli::add_report_verb(app, exit_code);
-  aakd::cli::add_simulate_verb(app, exit_code);
   aakd::cli::add_validate_verb(app, exit_code);
+  aakd::cli::add_simulate_verb(app, exit_code);
   aakd::cli::add_execute_verb(app, exit_code);
+  aakd::cli::add_report_verb(app, exit_code);
+  aakd::cli::add_emulate_verb(app, exit_code);
+  aakd::cli::add_robot_verb(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

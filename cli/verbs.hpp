@@ -13,13 +13,14 @@ struct ExitCode {
 };
 
 void add_model_verb(CLI::App& app, ExitCode& exit_code);
-void add_emulate_verb(CLI::App& app, ExitCode& exit_code);
-void add_robot_verb(CLI::App& app, ExitCode& exit_code);
+void add_plan_verb(CLI::App& app, ExitCode& exit_code);
 void add_dyno_verb(CLI::App& app, ExitCode& exit_code);
 void add_fit_verb(CLI::App& app, ExitCode& exit_code);
-void add_report_verb(CLI::App& app, ExitCode& exit_code);
-void add_simulate_verb(CLI::App& app, ExitCode& exit_code);
 void add_validate_verb(CLI::App& app, ExitCode& exit_code);
+void add_simulate_verb(CLI::App& app, ExitCode& exit_code);
 void add_execute_verb(CLI::App& app, ExitCode& exit_code);
+void add_report_verb(CLI::App& app, ExitCode& exit_code);
+void add_emulate_verb(CLI::App& app, ExitCode& exit_code);
+void add_robot_verb(CLI::App& app, ExitCode& exit_code);
 
 }  // namespace aakd::cli
