@@ -247,8 +247,12 @@ void LandingController::send_wbic(std::span<JointCommand> commands) {
   const WbicGains& g = settings_.wbic.gains;
   for (int j = 0; j < model_.n_joints; ++j) {
     JointCommand& c = commands[static_cast<size_t>(j)];
-    c.tau_ff = out.tau_ff[j];
-    c.q_des = out.q_joint_cmd[j];
+    // The feed-forward never asks more than the joint's rated torque (URDF effort): near a singular state the
+    // inverse dynamics can return thousands of N·m, which only the drivers' limits would otherwise stop.
+    const double effort = model_.limits[j].effort;
+    c.tau_ff = effort > 0 ? std::clamp(out.tau_ff[j], -effort, effort) : out.tau_ff[j];
+    // The kinematic stage's Δq is unbounded near singular task Jacobians: keep the PD target inside the joint range.
+    c.q_des = std::clamp(out.q_joint_cmd[j], model_.limits[j].lower, model_.limits[j].upper);
     c.qd_des = out.qd_joint_cmd[j];
     c.kp = g.kp_joint;
     c.kd = g.kd_joint;
