@@ -76,7 +76,7 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
 
 // The motions whose convergence has been verified with this formulation; the others are planned by
 // scripts/bench-planner.sh and join the list once they converge reliably (issue 4's note).
-INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion, ::testing::Values("spin180"));
+INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion, ::testing::Values("spin180", "forward_jump"));
 
 }  // namespace
 }  // namespace aakd
