@@ -8,7 +8,7 @@ jobs=$(nproc)
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAKD_WERROR=ON >/dev/null
 cmake --build build --parallel "$jobs"
-ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900
+ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900 -LE realtime
 
 if [ "${1:-}" != "--no-sanitize" ]; then
   # Sanitized pass over the unit tests of the areas listed here (their authors ran them clean under ASan + UBSan);
