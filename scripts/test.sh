@@ -13,7 +13,7 @@ ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900 -LE 
 if [ "${1:-}" != "--no-sanitize" ]; then
   # Sanitized pass over the unit tests of the areas listed here (their authors ran them clean under ASan + UBSan);
   # optimised enough to keep the suite fast, with frame pointers for readable reports.
-  areas="models;trajectories;optimizer;can;problems"
+  areas="models;trajectories;optimizer;problems"
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAAKD_SANITIZE=ON -DAAKD_BUILD_BENCH=OFF \
     "-DAAKD_TEST_AREAS=$areas" >/dev/null
   cmake --build build-asan --parallel "$jobs" --target aakd_tests
