@@ -151,8 +151,6 @@ class Integration final : public KnotConstraint {
   explicit Integration(const KdContext& ctx)
       : KnotConstraint("integration", ctx.plan->num_knots - 1, 15 + ctx.model->n_joints), ctx_(ctx) {
     const int n = ctx.model->n_joints;
-    const double dt = ctx.plan->dt;
-    (void)dt;
     for (int j = 0; j < num_knots(); ++j) {
       const int k = j + 1;
       auto com = knot_rows(ctx.vars.com, j);
@@ -433,9 +431,8 @@ class ActuatorLimits final : public ConstraintSet {
 /// Σ_k ‖X_k − X_ref,k‖²_Q with a diagonal Q per variable group.
 class TrackingCost final : public Cost {
  public:
-  TrackingCost(const KdContext& ctx, std::vector<std::tuple<VariableId, VecXd, VecXd>> groups)
+  explicit TrackingCost(std::vector<std::tuple<VariableId, VecXd, VecXd>> groups)
       : Cost("reference_tracking"), groups_(std::move(groups)) {
-    (void)ctx;
     for (auto& [id, ref, w] : groups_) {
       declare_gradient(id);
       declare_hessian(id, id).declare_diagonal(0, 0, id.size);
@@ -596,7 +593,7 @@ std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWei
   }
   groups.emplace_back(ctx.vars.contact_p, c_ref, VecXd::Constant(3 * nc * K, w.contact_position));
   groups.emplace_back(ctx.vars.contact_f, f_ref, VecXd::Constant(3 * nc * K, w.contact_force));
-  return std::make_unique<TrackingCost>(ctx, std::move(groups));
+  return std::make_unique<TrackingCost>(std::move(groups));
 }
 
 }  // namespace aakd

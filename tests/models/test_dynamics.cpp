@@ -106,10 +106,9 @@ TEST_P(Dynamics, PointJacobianMatchesFiniteDifferences) {
 }
 
 // Along q(t) = q0 ⊕ t w the tangent velocity is v(t) = [ω, exp(−tω) w_lin, q̇] and v̇(0) = [0, −ω × w_lin, 0].
-VecXd velocity_along(const Model& model, const VecXd& w, double t) {
+VecXd velocity_along(const VecXd& w, double t) {
   VecXd v = w;
   v.segment<3>(3) = so3_exp<double>(Vec3d(-t * w.head<3>())) * w.segment<3>(3);
-  (void)model;
   return v;
 }
 
@@ -125,7 +124,7 @@ TEST_P(Dynamics, PointAccelerationBiasMatchesFiniteDifferences) {
   point_jacobian(c.model, data, body, p_B, J);
   const Vec3d expected = point_acceleration_bias(data, body, p_B) + J * a0;
   auto velocity_at = [&](double t) {
-    forward_kinematics(c.model, data, integrate(c.model, c.q, VecXd(t * c.v)), velocity_along(c.model, c.v, t));
+    forward_kinematics(c.model, data, integrate(c.model, c.q, VecXd(t * c.v)), velocity_along(c.v, t));
     return point_velocity(data, body, p_B);
   };
   const Vec3d fd = (velocity_at(kFdStep) - velocity_at(-kFdStep)) / (2 * kFdStep);
@@ -167,7 +166,7 @@ TEST_P(Dynamics, CentroidalBiasMatchesFiniteDifferences) {
   centroidal_dynamics(c.model, data, c.q, c.v);
   const Vec6d expected = data.A_G * a0 + data.dA_G_v;
   auto momentum_at = [&](double t) {
-    centroidal_dynamics(c.model, data, integrate(c.model, c.q, VecXd(t * c.v)), velocity_along(c.model, c.v, t));
+    centroidal_dynamics(c.model, data, integrate(c.model, c.q, VecXd(t * c.v)), velocity_along(c.v, t));
     return Vec6d(data.h_G);
   };
   const Vec6d fd = (momentum_at(kFdStep) - momentum_at(-kFdStep)) / (2 * kFdStep);
