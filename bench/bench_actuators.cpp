@@ -1,7 +1,7 @@
 // Actuator-model benchmarks.
 //   cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAKD_BUILD_BENCH=ON
-//   cmake --build build-bench --target bench_actuators && build-bench/bench/bench_actuators \
-//       --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   cmake --build build-bench --target bench_actuators
+//   build-bench/bench/bench_actuators --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "models/actuator_fit.hpp"
