@@ -15,10 +15,12 @@ aakd::MotorModule u10() {
 }
 
 /// The target: a 100k-sample log (1 % noise, 1 % outliers, bus current logged) fitted in under 1 s.
+/// Arguments: solver threads; noise as % of full scale (0) or of reading (1).
 void BM_Fit100kSamples(benchmark::State& state) {
   const aakd::MotorModule truth = u10();
   aakd::DynoSynthOptions so;
   so.samples = 100000;
+  so.noise_scale = state.range(1) == 0 ? aakd::NoiseScale::kFullScale : aakd::NoiseScale::kReading;
   const aakd::DynoLog log = aakd::synthesize_dyno_log(truth, so);
   aakd::FitOptions fo;
   fo.prior = truth;
@@ -33,7 +35,11 @@ void BM_Fit100kSamples(benchmark::State& state) {
   }
   state.counters["solver_iterations"] = iterations;
 }
-BENCHMARK(BM_Fit100kSamples)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Fit100kSamples)
+    ->ArgNames({"threads", "noise_of_reading"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 /// One admissible-torque query (exact dq, no field weakening): what the simulator asks per joint per step.
 void BM_TorqueLimits(benchmark::State& state) {

@@ -1,6 +1,8 @@
 // aakd dyno synth PARAMS.yaml -o log.csv: a synthetic dyno log from a known motor file.
 #include <fmt/format.h>
 
+#include <map>
+
 #include <iostream>
 #include <memory>
 
@@ -34,8 +36,12 @@ void add_dyno_verb(CLI::App& app, ExitCode& exit_code) {
   synth->add_option("-o,--output", args->output, "CSV file to write")->required();
   synth->add_option("--samples", args->options.samples, "number of samples")->capture_default_str()->check(CLI::Range(100L, 100000000L));
   synth->add_option("--rate", args->options.sample_rate_Hz, "sample rate (Hz)")->capture_default_str()->check(CLI::PositiveNumber);
-  synth->add_option("--noise", args->options.noise_fraction, "noise σ as a fraction of each channel's full scale")
+  synth->add_option("--noise", args->options.noise_fraction, "noise σ as a fraction of each channel's full scale (or reading)")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));
+  const std::map<std::string, NoiseScale> noise_scales = {{"full-scale", NoiseScale::kFullScale},
+                                                          {"reading", NoiseScale::kReading}};
+  synth->add_option("--noise-of", args->options.noise_scale, "what --noise is a fraction of: full-scale or reading")
+      ->transform(CLI::CheckedTransformer(noise_scales))->default_str("full-scale");
   synth->add_option("--outliers", args->options.outlier_fraction, "fraction of torque and bus-current samples that are spikes")
       ->capture_default_str()->check(CLI::Range(0.0, 0.5));
   synth->add_option("--seed", args->options.seed, "random seed")->capture_default_str();

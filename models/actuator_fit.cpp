@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <Eigen/Dense>
+#include <map>
+#include <memory>
 #include <numeric>
 
 #include "models/error.hpp"
@@ -15,6 +18,7 @@ namespace aakd {
 namespace {
 
 constexpr int kChunk = 256;              ///< samples per residual block (one robust residual per sample)
+constexpr size_t kCoarseStageSamples = 10000;  ///< about this many samples, evenly strided, in the soft-L1 stage
 constexpr long kMinSamples = 50;
 constexpr long kMinQuadrantSamples = 50; ///< motoring and braking samples needed to tell η from k_t
 constexpr double kActiveCurrentFraction = 0.1;  ///< |i_q| above this × max |i_q| counts as loaded
@@ -24,12 +28,17 @@ constexpr double kFirstStageScale = 0.05;       ///< soft-L1 scale, × the chann
 constexpr double kCauchyScaleSigmas = 3;        ///< Cauchy scale in robust σ (1.4826 MAD)
 constexpr double kOutlierSigmas = 5;
 constexpr double kMadToSigma = 1.4826;
-/// Saturation is identified when its asymptote is within this factor of the largest linear torque in the log and
-/// its relative standard deviation is below the second figure.
-constexpr double kSaturationReachFactor = 2.0;
+/// Saturation is identified when the fitted curve falls at least this fraction short of the linear torque at the
+/// log's peak current (a knee beyond the data bends nothing) and its relative standard deviation is below the
+/// second figure.
+constexpr double kMinSaturationDroop = 0.02;
 constexpr double kMaxSaturationRelStd = 0.2;
 constexpr double kMinEfficiency = 0.3;
 constexpr double kMinSharpness = 1.0, kMaxSharpness = 20.0;
+constexpr double kMinReciprocalCondition = 1e-14;
+constexpr size_t kNoiseBins = 20;                  ///< |prediction| bins of the noise-model fit
+constexpr size_t kMinSamplesPerNoiseBin = 200;
+constexpr double kMinNoiseFloorFraction = 0.01;    ///< σ₀ ≥ this × the noisiest bin's σ: weights within 100:1  ///< eigenvalue ratio of JᵀJ below which it is rank-deficient
 
 enum class LossKind { kSoftL1, kCauchy };
 struct Loss {
@@ -44,7 +53,9 @@ T robust(const T& r, double c, LossKind kind) {
   using std::abs;
   using std::log;
   using std::sqrt;
-  if (abs(r) < T(1e-12 * c)) return r;
+  // Below this |r|/c, ρ = x²(1 + O(x²)) to 1e-12 while 1 + x² would cancel and the Jet derivative 1/√ρ blow up.
+  constexpr double kQuadraticRegion = 1e-6;
+  if (abs(r) < T(kQuadraticRegion * c)) return r;
   const T x = r / c;
   const T rho = kind == LossKind::kCauchy ? log(T(1) + x * x) : T(2) * (sqrt(T(1) + x * x) - T(1));
   return (r < T(0) ? T(-c) : T(c)) * sqrt(rho);
@@ -58,7 +69,11 @@ struct FitData {
   double max_gear_torque = 0;
   double torque_scale = 1, power_scale = 1, voltage_scale = 1;
   std::vector<int> segment;  ///< per sample
+  /// Per channel and sample: 1/σ of the channel's noise model (empty: unweighted).
+  std::array<std::vector<double>, 3> weight;
   const Loss* loss = nullptr;
+
+  double weight_of(int channel, size_t k) const { return weight[channel].empty() ? 1.0 : weight[channel][k]; }
 };
 
 template <class T>
@@ -81,7 +96,7 @@ struct TorqueResiduals {
       if (g > T(d->max_gear_torque)) g = T(d->max_gear_torque);
       if (g < T(-d->max_gear_torque)) g = T(-d->max_gear_torque);
       const T model = g - friction_torque(w, fric[1], fric[0]);
-      out = robust((T(d->log->torque_Nm[k]) - model) / d->torque_scale, d->loss->scale[0], d->loss->kind);
+      out = robust(d->weight_of(0, k) * (T(d->log->torque_Nm[k]) - model) / d->torque_scale, d->loss->scale[0], d->loss->kind);
     }
     return true;
   }
@@ -99,7 +114,7 @@ struct PowerResiduals {
       const double w_motor = d->log->speed_rad_s[k] * d->ratio;
       const T model = T(1.5) * rs[0] * (iq * iq + id * id) + w_motor * em_torque(*d, k, kt, sat);
       const double measured = d->log->bus_V[k] * d->log->bus_A[k];
-      out = robust((T(measured) - model) / d->power_scale, d->loss->scale[1], d->loss->kind);
+      out = robust(d->weight_of(1, k) * (T(measured) - model) / d->power_scale, d->loss->scale[1], d->loss->kind);
     }
     return true;
   }
@@ -114,7 +129,7 @@ struct BusResiduals {
       T& out = r[k - begin];
       if (k >= end) { out = T(0); continue; }
       const T model = v_oc[0] - rb[0] * d->log->bus_A[k];
-      out = robust((T(d->log->bus_V[k]) - model) / d->voltage_scale, d->loss->scale[2], d->loss->kind);
+      out = robust(d->weight_of(2, k) * (T(d->log->bus_V[k]) - model) / d->voltage_scale, d->loss->scale[2], d->loss->kind);
     }
     return true;
   }
@@ -140,6 +155,194 @@ struct Blocks {
   double kt[1], sat[2], eta[1], fric[2], rs[1], rb[1];
   std::vector<double> v_oc;
 };
+
+constexpr std::array<const char*, 3> kChannelNames = {"torque", "bus power", "bus voltage"};
+
+/// A channel's noise, σ(|y|) = σ₀ + σ₁·|y| in normalised units: transducers are specified in % of full scale
+/// (σ₁ ≈ 0), in % of reading (σ₀ ≈ 0), or both.
+struct NoiseModel {
+  double sigma0 = 1, sigma1 = 0;
+  double sigma(double abs_value) const { return sigma0 + sigma1 * abs_value; }
+};
+
+/// Fits σ₀, σ₁ ≥ 0 to residuals: samples in equal-count bins of |prediction|, each bin's robust σ (1.4826 MAD),
+/// then a line through (median |prediction|, σ) by least squares. σ₀ is kept above a floor so weights stay bounded.
+NoiseModel fit_noise_model(const std::vector<double>& abs_residual, const std::vector<double>& abs_prediction) {
+  const size_t n = abs_residual.size();
+  std::vector<size_t> order(n);
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return abs_prediction[a] < abs_prediction[b]; });
+  const size_t bins = std::clamp<size_t>(n / kMinSamplesPerNoiseBin, 1, kNoiseBins);
+  std::vector<double> x(bins), y(bins);
+  for (size_t b = 0; b < bins; ++b) {
+    std::vector<double> r, p;
+    for (size_t i = b * n / bins; i < (b + 1) * n / bins; ++i) {
+      r.push_back(abs_residual[order[i]]);
+      p.push_back(abs_prediction[order[i]]);
+    }
+    x[b] = median(std::move(p));
+    y[b] = robust_sigma(std::move(r));
+  }
+  const double x_mean = std::accumulate(x.begin(), x.end(), 0.0) / bins;
+  const double y_mean = std::accumulate(y.begin(), y.end(), 0.0) / bins;
+  double sxy = 0, sxx = 0;
+  for (size_t b = 0; b < bins; ++b) {
+    sxy += (x[b] - x_mean) * (y[b] - y_mean);
+    sxx += (x[b] - x_mean) * (x[b] - x_mean);
+  }
+  NoiseModel model;
+  model.sigma1 = sxx > 0 ? std::max(0.0, sxy / sxx) : 0.0;
+  const double largest = *std::max_element(y.begin(), y.end());
+  model.sigma0 = std::max({y_mean - model.sigma1 * x_mean, kMinNoiseFloorFraction * largest, 1e-12});
+  return model;
+}
+
+/// Which parameter blocks the log can move.
+struct Freedom {
+  bool efficiency = false, friction = false, electrical = false;
+};
+
+/// The robust least-squares problem over the samples of `d`; the parameter blocks live in `x`, which outlives it.
+std::unique_ptr<ceres::Problem> make_problem(const FitData& d, Blocks& x, const Freedom& freedom) {
+  auto problem = std::make_unique<ceres::Problem>();
+  const size_t n = d.log->size();
+  for (size_t b = 0; b < n; b += kChunk) {
+    auto* f = new ceres::AutoDiffCostFunction<TorqueResiduals, kChunk, 1, 2, 1, 2>(
+        new TorqueResiduals{&d, b, std::min(n, b + kChunk)});
+    problem->AddResidualBlock(f, nullptr, x.kt, x.sat, x.eta, x.fric);
+  }
+  if (freedom.electrical) {
+    for (size_t b = 0; b < n; b += kChunk) {
+      auto* f = new ceres::AutoDiffCostFunction<PowerResiduals, kChunk, 1, 2, 1>(
+          new PowerResiduals{&d, b, std::min(n, b + kChunk)});
+      problem->AddResidualBlock(f, nullptr, x.kt, x.sat, x.rs);
+    }
+    // Bus voltage: chunks stay inside one segment so each sees one open-circuit voltage.
+    size_t b = 0;
+    while (b < n) {
+      size_t e = b;
+      while (e < n && e - b < kChunk && d.segment[e] == d.segment[b]) ++e;
+      auto* f = new ceres::AutoDiffCostFunction<BusResiduals, kChunk, 1, 1>(new BusResiduals{&d, b, e});
+      problem->AddResidualBlock(f, nullptr, &x.v_oc[d.segment[b]], x.rb);
+      b = e;
+    }
+    problem->SetParameterLowerBound(x.rs, 0, 0.0);
+    problem->SetParameterLowerBound(x.rb, 0, 0.0);
+  }
+  problem->SetParameterLowerBound(x.kt, 0, 1e-9);
+  problem->SetParameterLowerBound(x.sat, 0, 1e-9);
+  problem->SetParameterLowerBound(x.sat, 1, kMinSharpness);
+  problem->SetParameterUpperBound(x.sat, 1, kMaxSharpness);
+  problem->SetParameterLowerBound(x.eta, 0, kMinEfficiency);
+  problem->SetParameterUpperBound(x.eta, 0, 1.0);
+  if (!freedom.efficiency) problem->SetParameterBlockConstant(x.eta);
+  if (!freedom.friction) problem->SetParameterBlockConstant(x.fric);
+  return problem;
+}
+
+/// Every `stride`-th sample of a log, all present columns.
+DynoLog every_nth_sample(const DynoLog& log, size_t stride) {
+  DynoLog out;
+  auto take = [&](const std::vector<double>& from, std::vector<double>& to) {
+    for (size_t k = 0; k < from.size(); k += stride) to.push_back(from[k]);
+  };
+  take(log.time_s, out.time_s);
+  take(log.iq_A, out.iq_A);
+  take(log.speed_rad_s, out.speed_rad_s);
+  take(log.torque_Nm, out.torque_Nm);
+  take(log.bus_V, out.bus_V);
+  take(log.id_A, out.id_A);
+  take(log.temperature_C, out.temperature_C);
+  take(log.bus_A, out.bus_A);
+  return out;
+}
+
+struct ParameterBlock {
+  double* values;
+  int size;
+};
+
+/// Standard deviation of each entry of each reported block (0 for blocks the problem holds constant or lacks).
+struct StdDevs {
+  bool ok = false;  ///< false: the Jacobian is rank-deficient at the optimum
+  std::map<const double*, std::vector<double>> sd;
+};
+
+/// Parameter standard deviations at the optimum: the covariance (JᵀJ)⁻¹ of every free block (the per-segment
+/// open-circuit voltages included, so the reported blocks' marginals are right), scaled by the residual variance
+/// 2·cost/(m − p) since the residuals are normalised, not whitened.
+StdDevs parameter_std_devs(ceres::Problem& problem, const std::vector<ParameterBlock>& reported,
+                           std::vector<double>& open_circuit_V, CovarianceMethod method, int threads) {
+  auto is_free = [&](const double* b) {
+    return problem.HasParameterBlock(b) && !problem.IsParameterBlockConstant(const_cast<double*>(b));
+  };
+  std::vector<ParameterBlock> free_blocks;
+  for (const ParameterBlock& b : reported) {
+    if (is_free(b.values)) free_blocks.push_back(b);
+  }
+  for (double& v : open_circuit_V) {
+    if (is_free(&v)) free_blocks.push_back({&v, 1});
+  }
+  ceres::Problem::EvaluateOptions eval;
+  for (const ParameterBlock& b : free_blocks) eval.parameter_blocks.push_back(b.values);
+  eval.num_threads = threads;
+  double cost = 0;
+  ceres::CRSMatrix jacobian;
+  problem.Evaluate(eval, &cost, nullptr, nullptr, method == CovarianceMethod::kNormalEquations ? &jacobian : nullptr);
+  const double dof = std::max<double>(1, static_cast<double>(problem.NumResiduals() - problem.NumParameters()));
+  const double variance = 2 * cost / dof;
+
+  StdDevs out;
+  std::map<const double*, std::vector<double>> variances;
+  if (method == CovarianceMethod::kNormalEquations) {
+    // p × p normal matrix (p ≤ 12 + segments) instead of a QR/SVD of the m-row Jacobian: same estimate, ~10× faster.
+    const int p = jacobian.num_cols;
+    Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
+    for (int r = 0; r < jacobian.num_rows; ++r) {
+      for (int i = jacobian.rows[r]; i < jacobian.rows[r + 1]; ++i) {
+        for (int j = jacobian.rows[r]; j < jacobian.rows[r + 1]; ++j) {
+          normal(jacobian.cols[i], jacobian.cols[j]) += jacobian.values[i] * jacobian.values[j];
+        }
+      }
+    }
+    // Rank test on the Jacobi-scaled matrix, so parameter units do not decide it; Ceres' default threshold.
+    const Eigen::VectorXd scale = normal.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scale.asDiagonal() * normal * scale.asDiagonal());
+    out.ok = eig.info() == Eigen::Success && eig.eigenvalues().minCoeff() > kMinReciprocalCondition *
+                                                                             eig.eigenvalues().maxCoeff();
+    if (out.ok) {
+      const Eigen::MatrixXd cov = scale.asDiagonal() *
+                                  (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+                                   eig.eigenvectors().transpose()) *
+                                  scale.asDiagonal();
+      int col = 0;
+      for (const ParameterBlock& b : free_blocks) {
+        for (int j = 0; j < b.size; ++j, ++col) variances[b.values].push_back(cov(col, col));
+      }
+    }
+  } else {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.num_threads = threads;
+    ceres::Covariance cov(co);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (const ParameterBlock& b : free_blocks) pairs.emplace_back(b.values, b.values);
+    out.ok = cov.Compute(pairs, &problem);
+    for (const ParameterBlock& b : out.ok ? free_blocks : std::vector<ParameterBlock>{}) {
+      std::vector<double> m(b.size * b.size);
+      cov.GetCovarianceBlock(b.values, b.values, m.data());
+      for (int j = 0; j < b.size; ++j) variances[b.values].push_back(m[j * b.size + j]);
+    }
+  }
+  for (const ParameterBlock& b : reported) {
+    std::vector<double>& sd = out.sd[b.values];
+    sd.assign(b.size, 0.0);
+    const auto it = variances.find(b.values);
+    if (it == variances.end()) continue;
+    for (int j = 0; j < b.size; ++j) sd[j] = std::sqrt(std::max(0.0, it->second[j] * variance));
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -223,135 +426,119 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
     x.v_oc[s] = vmax;
   }
 
-  ceres::Problem::Options problem_options;
-  ceres::Problem problem(problem_options);
-  std::vector<TorqueResiduals> torque_chunks;
-  for (size_t b = 0; b < n; b += kChunk) {
-    auto* f = new ceres::AutoDiffCostFunction<TorqueResiduals, kChunk, 1, 2, 1, 2>(
-        new TorqueResiduals{&d, b, std::min(n, b + kChunk)});
-    problem.AddResidualBlock(f, nullptr, x.kt, x.sat, x.eta, x.fric);
-  }
-  if (has_power) {
-    for (size_t b = 0; b < n; b += kChunk) {
-      auto* f = new ceres::AutoDiffCostFunction<PowerResiduals, kChunk, 1, 2, 1>(
-          new PowerResiduals{&d, b, std::min(n, b + kChunk)});
-      problem.AddResidualBlock(f, nullptr, x.kt, x.sat, x.rs);
-    }
-    // Bus voltage: chunks stay inside one segment so each sees one open-circuit voltage.
-    size_t b = 0;
-    while (b < n) {
-      size_t e = b;
-      while (e < n && e - b < kChunk && d.segment[e] == d.segment[b]) ++e;
-      auto* f = new ceres::AutoDiffCostFunction<BusResiduals, kChunk, 1, 1>(new BusResiduals{&d, b, e});
-      problem.AddResidualBlock(f, nullptr, &x.v_oc[d.segment[b]], x.rb);
-      b = e;
-    }
-    problem.SetParameterLowerBound(x.rs, 0, 0.0);
-    problem.SetParameterLowerBound(x.rb, 0, 0.0);
-  }
-  problem.SetParameterLowerBound(x.kt, 0, 1e-9);
-  problem.SetParameterLowerBound(x.sat, 0, 1e-9);
-  problem.SetParameterLowerBound(x.sat, 1, kMinSharpness);
-  problem.SetParameterUpperBound(x.sat, 1, kMaxSharpness);
-  problem.SetParameterLowerBound(x.eta, 0, kMinEfficiency);
-  problem.SetParameterUpperBound(x.eta, 0, 1.0);
-  if (!eta_identifiable) problem.SetParameterBlockConstant(x.eta);
-  if (!friction_identifiable) problem.SetParameterBlockConstant(x.fric);
+  const Freedom freedom{eta_identifiable, friction_identifiable, has_power};
+  // The soft-L1 stage gets near the optimum on an evenly strided subset; the Cauchy stages refine on every sample.
+  const size_t stride = std::max<size_t>(1, n / kCoarseStageSamples);
+  const DynoLog coarse_log = every_nth_sample(log, stride);
+  FitData coarse = d;
+  coarse.log = &coarse_log;
+  coarse.segment.clear();
+  for (size_t k = 0; k < n; k += stride) coarse.segment.push_back(d.segment[k]);
+  const std::unique_ptr<ceres::Problem> coarse_problem = make_problem(coarse, x, freedom);
+  const std::unique_ptr<ceres::Problem> full_problem = make_problem(d, x, freedom);
+  ceres::Problem& problem = *full_problem;
 
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.max_num_iterations = opt.max_iterations;
   so.num_threads = std::max(1, opt.threads);
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  so.function_tolerance = 1e-7;
+  so.parameter_tolerance = 1e-8;
   so.logging_type = ceres::SILENT;
   int iterations = 0;
-  auto solve = [&](const char* what) {
+  auto solve = [&](ceres::Problem& stage_problem, const std::string& what) {
     ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
+    ceres::Solve(so, &stage_problem, &summary);
     iterations += static_cast<int>(summary.iterations.size());
     progress(fmt::format("fit: {}: {} iterations, cost {:.6g}, {}", what, summary.iterations.size(),
                          summary.final_cost, summary.termination_type == ceres::CONVERGENCE ? "converged" : "stopped"));
   };
 
   // Residuals (normalised, not robustified) at the current point, per channel.
-  auto channel_abs_residuals = [&](int channel) {
-    std::vector<double> out;
-    out.reserve(n);
+  // Residuals and predictions (normalised, not robustified, not weighted) at the current point, per channel.
+  struct ChannelResiduals {
+    std::vector<double> abs_residual, abs_prediction;
+  };
+  auto channel_residuals = [&](int channel) {
+    ChannelResiduals out;
+    out.abs_residual.reserve(n);
+    out.abs_prediction.reserve(n);
     for (size_t k = 0; k < n; ++k) {
       const double iq = log.iq_A[k], id = log.has_id() ? log.id_A[k] : 0.0, w = log.speed_rad_s[k];
       const double tau_em = em_torque(d, k, x.kt, x.sat);
+      double measured = 0, model = 0, scale = 1;
       if (channel == 0) {
-        double g = std::clamp(gearbox_output_torque(tau_em, w, d.ratio, x.eta[0]), -d.max_gear_torque, d.max_gear_torque);
-        out.push_back(std::abs(log.torque_Nm[k] - g + friction_torque(w, x.fric[1], x.fric[0])) / d.torque_scale);
+        const double g = std::clamp(gearbox_output_torque(tau_em, w, d.ratio, x.eta[0]), -d.max_gear_torque,
+                                    d.max_gear_torque);
+        measured = log.torque_Nm[k], model = g - friction_torque(w, x.fric[1], x.fric[0]), scale = d.torque_scale;
       } else if (channel == 1) {
-        const double model = 1.5 * x.rs[0] * (iq * iq + id * id) + w * d.ratio * tau_em;
-        out.push_back(std::abs(log.bus_V[k] * log.bus_A[k] - model) / d.power_scale);
+        measured = log.bus_V[k] * log.bus_A[k];
+        model = 1.5 * x.rs[0] * (iq * iq + id * id) + w * d.ratio * tau_em, scale = d.power_scale;
       } else {
-        out.push_back(std::abs(log.bus_V[k] - (x.v_oc[d.segment[k]] - x.rb[0] * log.bus_A[k])) / d.voltage_scale);
+        measured = log.bus_V[k], model = x.v_oc[d.segment[k]] - x.rb[0] * log.bus_A[k], scale = d.voltage_scale;
       }
+      out.abs_residual.push_back(std::abs(measured - model) / scale);
+      out.abs_prediction.push_back(std::abs(model) / scale);
     }
     return out;
   };
-  auto cauchy_stage = [&](const char* what) {
-    loss.kind = LossKind::kCauchy;
-    for (int c = 0; c < (has_power ? 3 : 1); ++c) {
-      loss.scale[c] = std::max(kCauchyScaleSigmas * robust_sigma(channel_abs_residuals(c)), 1e-9);
+  const int channels = has_power ? 3 : 1;
+  // Whitens each channel by a noise model fitted to the current residuals (feasible weighted least squares).
+  auto reweight = [&] {
+    for (int c = 0; c < channels; ++c) {
+      const ChannelResiduals r = channel_residuals(c);
+      const NoiseModel noise = fit_noise_model(r.abs_residual, r.abs_prediction);
+      d.weight[c].resize(n);
+      coarse.weight[c].clear();
+      for (size_t k = 0; k < n; ++k) {
+        d.weight[c][k] = 1.0 / noise.sigma(r.abs_prediction[k]);
+        if (k % stride == 0) coarse.weight[c].push_back(d.weight[c][k]);
+      }
+      progress(fmt::format("fit: {} noise σ = {:.3g} + {:.3g} × |value| (normalised)", kChannelNames[c],
+                           noise.sigma0, noise.sigma1));
     }
-    solve(what);
+  };
+  // Robust stage: Cauchy scale from the current (weighted) residuals.
+  auto cauchy_stage = [&](ceres::Problem& stage_problem, const std::string& what) {
+    loss.kind = LossKind::kCauchy;
+    for (int c = 0; c < channels; ++c) {
+      ChannelResiduals r = channel_residuals(c);
+      for (size_t k = 0; k < n; ++k) r.abs_residual[k] *= d.weight_of(c, k);
+      loss.scale[c] = std::max(kCauchyScaleSigmas * robust_sigma(std::move(r.abs_residual)), 1e-9);
+    }
+    solve(stage_problem, what);
   };
 
   loss.kind = LossKind::kSoftL1;
   loss.scale = {kFirstStageScale, kFirstStageScale, kFirstStageScale};
   progress(fmt::format("fit: {} samples, {} segment(s){}", n, segments, has_power ? ", bus power logged" : ""));
-  solve("soft-L1 stage");
-  cauchy_stage("Cauchy stage");
+  const std::string subset = stride > 1 ? fmt::format(" on every {}th sample", stride) : "";
+  solve(*coarse_problem, "soft-L1 stage" + subset);
+  cauchy_stage(*coarse_problem, "Cauchy stage" + subset);
+  reweight();
+  if (stride > 1) cauchy_stage(*coarse_problem, "weighted Cauchy stage" + subset);
+  cauchy_stage(problem, "weighted Cauchy stage");
 
-  // Covariance of the free blocks, scaled by the residual variance (residuals are normalised, not whitened).
-  auto covariance = [&](std::vector<const double*> blocks, std::vector<int> sizes, bool* ok) {
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
-    co.num_threads = so.num_threads;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    std::vector<const double*> free_blocks;
-    auto is_free = [&](const double* b) {
-      return problem.HasParameterBlock(b) && !problem.IsParameterBlockConstant(const_cast<double*>(b));
-    };
-    for (const double* b : blocks) {
-      if (is_free(b)) free_blocks.push_back(b);
-    }
-    for (const double* b : free_blocks) pairs.emplace_back(b, b);
-    std::map<const double*, std::vector<double>> diag;
-    *ok = cov.Compute(pairs, &problem);
-    double cost = 0;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
-    const double dof = std::max<double>(1, static_cast<double>(problem.NumResiduals() - problem.NumParameters()));
-    const double variance = 2 * cost / dof;
-    for (size_t i = 0; i < blocks.size(); ++i) {
-      std::vector<double> m(sizes[i] * sizes[i], 0.0);
-      if (*ok && is_free(blocks[i])) {
-        cov.GetCovarianceBlock(blocks[i], blocks[i], m.data());
-      }
-      std::vector<double> sd(sizes[i]);
-      for (int j = 0; j < sizes[i]; ++j) sd[j] = std::sqrt(std::max(0.0, m[j * sizes[i] + j] * variance));
-      diag[blocks[i]] = sd;
-    }
-    return diag;
+  const std::vector<ParameterBlock> reported = {{x.kt, 1}, {x.sat, 2}, {x.eta, 1}, {x.fric, 2}, {x.rs, 1}, {x.rb, 1}};
+  auto covariance = [&](bool* ok) {
+    StdDevs out = parameter_std_devs(problem, reported, x.v_oc, opt.covariance, so.num_threads);
+    *ok = out.ok;
+    return out.sd;
   };
   bool cov_ok = false;
-  auto sd = covariance({x.kt, x.sat, x.eta, x.fric, x.rs, x.rb}, {1, 2, 1, 2, 1, 1}, &cov_ok);
+  auto sd = covariance(&cov_ok);
 
   // Saturation: identified only if the log bends the current-torque curve measurably.
   const double max_linear = x.kt[0] * i_peak;
-  bool sat_identifiable = cov_ok && x.sat[0] < kSaturationReachFactor * max_linear &&
+  const double droop_at_peak = 1 - saturate_torque(max_linear, x.sat[0], x.sat[1]) / max_linear;
+  bool sat_identifiable = cov_ok && droop_at_peak > kMinSaturationDroop &&
                           sd[x.sat][0] < kMaxSaturationRelStd * x.sat[0];
   if (!sat_identifiable) {
     x.sat[0] = prior_saturates ? prior.motor.saturation_torque_Nm : 1e6 * max_linear;
     x.sat[1] = prior.motor.saturation_sharpness;
     problem.SetParameterBlockConstant(x.sat);
-    cauchy_stage("refit with saturation held at the prior");
-    sd = covariance({x.kt, x.sat, x.eta, x.fric, x.rs, x.rb}, {1, 2, 1, 2, 1, 1}, &cov_ok);
+    cauchy_stage(problem, "refit with saturation held at the prior");
+    sd = covariance(&cov_ok);
   }
 
   ActuatorFit out;

@@ -15,10 +15,15 @@
 
 namespace aakd {
 
+/// How the parameter covariance is computed: from the p × p normal matrix (default; fast), or by ceres::Covariance
+/// with a sparse QR of the Jacobian (the cross-check; ~10× slower on a 100k-sample log).
+enum class CovarianceMethod { kNormalEquations, kCeresSparseQr };
+
 struct FitOptions {
   MotorModule prior;        ///< starting point, and the values kept for whatever the log cannot determine
   int max_iterations = 50;  ///< per robust stage
   int threads = 1;
+  CovarianceMethod covariance = CovarianceMethod::kNormalEquations;
   /// Called with one-line progress messages (the CLI prints them to stderr); may be empty.
   std::function<void(const std::string&)> progress;
 };

@@ -80,10 +80,12 @@ struct TorqueInterval {
 template <class T, class P>
 T saturate_torque(const T& tau_linear, const P& tau_saturation, const P& sharpness) {
   using std::abs;
-  using std::pow;
-  if (tau_linear == T(0)) return tau_linear;  // pow(0, s) has a NaN derivative in s for Jets
-  const T ratio = abs(tau_linear) / tau_saturation;
-  return tau_linear / pow(T(1) + pow(ratio, sharpness), T(1) / sharpness);
+  using std::exp;
+  using std::log;
+  if (tau_linear == T(0)) return tau_linear;  // log(0) below; the limit is 0
+  // (1 + rⁿ)^(1/n) through exp/log: two fewer transcendentals than two pow() calls on Jets (the fit's hot loop).
+  const T log_ratio = log(abs(tau_linear) / tau_saturation);
+  return tau_linear / exp(log(T(1) + exp(sharpness * log_ratio)) / sharpness);
 }
 
 /// Gearbox output torque for motor torque τ_m at output speed ω: η·N·τ_m when the motor drives (τ_m·ω ≥ 0, which

@@ -293,16 +293,19 @@ DynoLog synthesize_dyno_log(const MotorModule& truth, const DynoSynthOptions& o)
     max_current = std::max(max_current, std::abs(bus_current[k]));
     max_speed = std::max(max_speed, std::abs(p.speed));
   }
-  // Measurement noise (σ = fraction × full scale) and spikes.
+  // Measurement noise (σ = fraction × full scale, or × the reading) and spikes.
   const double max_voltage = *std::max_element(log.bus_V.begin(), log.bus_V.end());
+  const bool of_reading = o.noise_scale == NoiseScale::kReading;
+  auto add_noise = [&](double& value, double full_scale) {
+    value += o.noise_fraction * (of_reading ? std::abs(value) : full_scale) * gauss(rng);
+  };
   for (size_t k = 0; k < n; ++k) {
-    const double noise = o.noise_fraction;
-    log.iq_A[k] += noise * i_max * gauss(rng);
-    log.id_A[k] += noise * i_max * gauss(rng);
-    log.speed_rad_s[k] += noise * max_speed * gauss(rng);
-    log.torque_Nm[k] += noise * max_torque * gauss(rng);
-    log.bus_V[k] += noise * max_voltage * gauss(rng);
-    log.bus_A[k] += noise * max_current * gauss(rng);
+    add_noise(log.iq_A[k], i_max);
+    add_noise(log.id_A[k], i_max);
+    add_noise(log.speed_rad_s[k], max_speed);
+    add_noise(log.torque_Nm[k], max_torque);
+    add_noise(log.bus_V[k], max_voltage);
+    add_noise(log.bus_A[k], max_current);
     auto spike = [&](double full_scale) {
       const double size = kSpikeMin + (kSpikeMax - kSpikeMin) * uni(rng);
       return (uni(rng) < 0.5 ? -1 : 1) * size * full_scale;

@@ -42,11 +42,18 @@ DynoLog parse_dyno_csv(const std::string& text, const std::string& name);
 /// CSV text of a log (all present columns; round-trips through parse_dyno_csv).
 std::string format_dyno_csv(const DynoLog& log);
 
+/// What the synthetic noise's σ is a fraction of.
+enum class NoiseScale {
+  kFullScale,  ///< each channel's full scale (largest magnitude in the log): a transducer spec'd in % FS
+  kReading,    ///< each sample's true value: noise proportional to the signal
+};
+
 /// The synthetic experiments and their imperfections.
 struct DynoSynthOptions {
   long samples = 100000;
   double sample_rate_Hz = 1000;
-  double noise_fraction = 0.01;    ///< Gaussian noise, σ = this × the channel's full scale
+  double noise_fraction = 0.01;    ///< Gaussian noise, σ = this × the channel's full scale or reading
+  NoiseScale noise_scale = NoiseScale::kFullScale;
   double outlier_fraction = 0.01;  ///< probability that a torque (and, separately, a bus-current) sample is a spike
   uint64_t seed = 1;
   std::vector<double> sweep_voltages_V = {40, 50, 60};  ///< open-circuit voltages of the torque-speed sweeps

@@ -104,6 +104,29 @@ TEST(ActuatorFit, ReportsWhatTheLogCannotDetermine) {
   EXPECT_LT(rel_error(r.motor.fit->parameters.at("torque_constant_NmA").value, truth.motor.torque_constant()), 0.01);
 }
 
+TEST(ActuatorFit, NormalEquationCovarianceMatchesCeresCovariance) {
+  const MotorModule truth = shipped("u10");
+  DynoSynthOptions so;
+  so.samples = 20000;
+  const DynoLog log = synthesize_dyno_log(truth, so);
+  FitOptions o;
+  o.prior = perturbed(truth);
+  const ActuatorFit fast = fit_motor_module(log, o);
+  o.covariance = CovarianceMethod::kCeresSparseQr;
+  const ActuatorFit reference = fit_motor_module(log, o);
+  for (const std::string& name : fitted_parameter_names()) {
+    const FittedParameter& a = fast.motor.fit->parameters.at(name);
+    const FittedParameter& b = reference.motor.fit->parameters.at(name);
+    EXPECT_EQ(a.identifiable, b.identifiable) << name;
+    EXPECT_DOUBLE_EQ(a.value, b.value) << name;
+    // Same estimate through two factorisations: agreement to rounding of an 11 × 11 system, far below 1e-6.
+    EXPECT_NEAR(a.std_dev, b.std_dev, 1e-6 * b.std_dev) << name;
+    if (b.identifiable) {
+      EXPECT_GT(b.std_dev, 0) << name;
+    }
+  }
+}
+
 TEST(ActuatorFit, RefusesATinyLog) {
   DynoLog log;
   for (int k = 0; k < 10; ++k) {

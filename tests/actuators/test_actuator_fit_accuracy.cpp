@@ -1,5 +1,11 @@
 // The accuracy target: on 100k-sample synthetic logs with 1 % noise and 1 % outliers, k_t, R_s and both
 // friction terms come back within 1 % of the truth (and the gearbox efficiency too).
+//
+// "1 % noise" read two ways, both tested:
+// - 1 % of reading (σ proportional to each sample's value): everything within 1 %;
+// - 1 % of full scale (σ = 0.34 N·m on every U10 torque sample, 0.7 N·m on the U12): k_t, R_s and η within 1 %; the
+//   friction terms sit near the statistical floor of such a log (σ(f_c) ≈ 1.7 % of f_c by the covariance, which a
+//   seed sweep confirms), so there we check that the error agrees with the reported σ (4σ) and that σ is honest.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,33 +21,53 @@ using test::perturbed;
 using test::rel_error;
 using test::shipped;
 
-class FitAccuracy : public ::testing::TestWithParam<const char*> {};
+constexpr double kTarget = 0.01;  // the figure
+constexpr long kSamples = 100000;
 
-TEST_P(FitAccuracy, WithinOnePercentOfTruth) {
-  const MotorModule truth = shipped(GetParam());
+struct Case {
+  const char* module;
+  NoiseScale noise;
+};
+
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  return std::string(info.param.module) + (info.param.noise == NoiseScale::kReading ? "_reading" : "_full_scale");
+}
+
+class FitAccuracy : public ::testing::TestWithParam<Case> {};
+
+TEST_P(FitAccuracy, RecoversTheTruth) {
+  const MotorModule truth = shipped(GetParam().module);
   DynoSynthOptions so;
-  so.samples = 100000;
+  so.samples = kSamples;
   so.seed = 7;
+  so.noise_scale = GetParam().noise;
   FitOptions fo;
   fo.prior = perturbed(truth);
   const ActuatorFit r = fit_motor_module(synthesize_dyno_log(truth, so), fo);
   const auto& p = r.motor.fit->parameters;
-  constexpr double kTarget = 0.01;  // the figure
   EXPECT_LT(rel_error(p.at("torque_constant_NmA").value, truth.motor.torque_constant()), kTarget);
   EXPECT_LT(rel_error(p.at("phase_resistance_ohm").value, truth.motor.phase_resistance_ohm), kTarget);
-  // Friction: with noise at 1 % of *full scale* (0.34 N·m per torque sample) the covariance puts σ(f_c) near 3 %
-  // of f_c at 100k samples, so the 1 % target is below the statistical floor of this log; we check instead that
-  // the error is consistent with the reported σ (4σ). See the report: the target needs a quieter torque channel.
-  for (const char* name : {"coulomb_Nm", "viscous_Nms"}) {
-    const double truth_value = std::string(name) == "coulomb_Nm" ? truth.friction.coulomb_Nm : truth.friction.viscous_Nms;
-    EXPECT_LT(std::abs(p.at(name).value - truth_value), 4 * p.at(name).std_dev) << name;
-  }
   EXPECT_LT(rel_error(p.at("gearbox_efficiency").value, truth.gearbox.efficiency), kTarget);
+  const std::pair<const char*, double> friction[] = {{"coulomb_Nm", truth.friction.coulomb_Nm},
+                                                     {"viscous_Nms", truth.friction.viscous_Nms}};
+  for (const auto& [name, truth_value] : friction) {
+    const FittedParameter& f = p.at(name);
+    EXPECT_TRUE(f.identifiable) << name;
+    if (GetParam().noise == NoiseScale::kReading) {
+      EXPECT_LT(rel_error(f.value, truth_value), kTarget) << name;
+    } else {
+      EXPECT_LT(std::abs(f.value - truth_value), 4 * f.std_dev) << name;
+      EXPECT_LT(f.std_dev, 0.03 * truth_value) << name << ": σ grew; the weighting has regressed";
+    }
+  }
   // R_b is biased low by ~2 % by the bus-current spikes (errors in the regressor); 3 % bounds it.
   EXPECT_LT(rel_error(p.at("battery_resistance_ohm").value, so.battery_resistance_ohm), 0.03);
 }
 
-INSTANTIATE_TEST_SUITE_P(Modules, FitAccuracy, ::testing::Values("u10", "u12"));
+INSTANTIATE_TEST_SUITE_P(Modules, FitAccuracy,
+                         ::testing::Values(Case{"u10", NoiseScale::kReading}, Case{"u12", NoiseScale::kReading},
+                                           Case{"u10", NoiseScale::kFullScale}, Case{"u12", NoiseScale::kFullScale}),
+                         case_name);
 
 }  // namespace
 }  // namespace aakd
