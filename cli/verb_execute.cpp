@@ -1,4 +1,5 @@
-// `aakd execute TRAJ --sim [--seed N] [--perturb FILE] [--trials N] [-o LOG.csv] [--json] [--cheat]`: runs a plan
+// `aakd execute TRAJ --sim [--seed N] [--perturb FILE] [--trials N] [-o LOG.csv] [--report FILE] [--json] [--cheat]`:
+// runs a plan
 // with the landing controller (takeoff, flight, landing, 2 s of standing) in the simulator and judges the landing
 // (docs/landing.md). Exit 0 when the robot landed and stands (every trial, for a campaign: the success rate reaches
 // --min-success), 1 when not, 2 on bad input.
@@ -8,6 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/report_output.hpp"
 #include "cli/verbs.hpp"
 #include "executor/landing/perturbation.hpp"
 #include "executor/landing/sim_execution.hpp"
@@ -36,9 +38,17 @@ struct ExecuteOptions {
   std::string output;
   std::string config;
   std::string model = "models/robots/mit_humanoid.urdf";
+  std::string report;
   bool json = false;
   bool cheat = false;
 };
+
+/// Where a single run logs when --report needs a log and -o named none: beside the plan.
+std::filesystem::path default_log_path(const std::filesystem::path& plan) {
+  std::filesystem::path out = plan;
+  out.replace_extension();
+  return out.string() + ".exec.csv";
+}
 
 /// The plan's downward speed at its last sample (touchdown), m/s, from its CoM or base velocity.
 double touchdown_speed(const Trajectory& plan) {
@@ -183,6 +193,9 @@ int run_execute(const ExecuteOptions& options) {
   if (options.trials > 0 && !options.output.empty()) {
     throw InputError("-o: a campaign (--trials) writes no log; run one seed with -o to log it");
   }
+  if (options.trials > 0 && !options.report.empty()) {
+    throw InputError("--report: a campaign (--trials) writes no log to report; run one seed with --report");
+  }
   const Model model = load_model(options.model);
   const ActuatorSet actuators = load_actuator_file(default_actuator_file(options.model));
   const Trajectory plan = read_trajectory(options.plan, model);
@@ -193,13 +206,22 @@ int run_execute(const ExecuteOptions& options) {
   else if (options.trials > 0) spec = default_campaign_perturbation();
 
   if (options.trials == 0) {
-    const Trial t = run_trial(model, actuators, plan, config, spec ? &*spec : nullptr, options.seed, options,
-                              !options.output.empty());
+    ExecuteOptions run = options;
+    if (run.output.empty() && !run.report.empty()) run.output = default_log_path(run.plan).string();
+    const Trial t = run_trial(model, actuators, plan, config, spec ? &*spec : nullptr, run.seed, run,
+                              !run.output.empty());
     if (options.json) {
       std::cout << outcome_json(model, t).dump(2) << "\n";
     } else {
       print_outcome(model, t);
-      if (!options.output.empty()) std::cout << "log: " << options.output << "\n";
+      if (!run.output.empty()) std::cout << "log: " << run.output << "\n";
+    }
+    if (!run.report.empty()) {
+      ReportOptions report;
+      report.generator = std::string("aakd execute ") + AAKD_VERSION;
+      report.validation = {{"landing", (t.outcome.standing ? "LANDED AND STANDING: " : "FAILED: ") + t.outcome.reason}};
+      const std::filesystem::path files[] = {run.output, run.plan};
+      write_report_of(files, run.model, model, JointActuatorModel(actuators), report, run.report);
     }
     return t.outcome.standing ? 0 : 1;
   }
@@ -246,6 +268,8 @@ void add_execute_verb(CLI::App& app, ExitCode& exit_code) {
                   "(--perturb, default: masses 5 %, CoM 1 cm, mu 0.6-1.0, noise, touchdown 20 ms, 5 N s push)");
   sub->add_option("--min-success", options->min_success, "campaign: success rate needed for exit 0 (default 0.9)");
   sub->add_option("-o,--output", options->output, "log of the run (.csv, trajectory format)");
+  sub->add_option("--report", options->report,
+                  "also write the HTML report (docs/report.md): the log over the plan (logs to TRAJ.exec.csv without -o)");
   sub->add_option("--config", options->config, "simulator config YAML (default: built-in defaults)");
   sub->add_option("--model", options->model, "robot URDF (its .actuators.yaml beside it)");
   sub->add_flag("--json", options->json, "print the outcome as JSON");

@@ -1,9 +1,11 @@
-// `aakd plan MOTION.yaml [-o OUT.csv] [--planner kd|aakd] [--json] [--quiet]`: solve the KD/AAKD NLP with Ipopt.
+// `aakd plan MOTION.yaml [-o OUT.csv] [--planner kd|aakd] [--report FILE] [--json] [--quiet]`: solve the KD/AAKD
+// NLP with Ipopt.
 #include <fmt/format.h>
 
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/report_output.hpp"
 #include "cli/verbs.hpp"
 #include "models/urdf_loader.hpp"
 #include "problems/kd_problem.hpp"
@@ -18,6 +20,7 @@ struct PlanOptions {
   std::string output;
   std::string planner;
   std::string actuators;
+  std::string report;
   bool json = false;
   bool quiet = false;
 };
@@ -49,6 +52,15 @@ int run_plan(const PlanOptions& options) {
   const PlanResult result = plan_motion(model, spec, actuators, progress);
   const bool ok = result.solve.succeeded();
   if (ok) write_trajectory(result.trajectory, output);
+  if (ok && !options.report.empty()) {
+    ReportOptions report;
+    report.generator = std::string("aakd plan ") + AAKD_VERSION;
+    report.validation = {{"solver", fmt::format("{} ({}), {} iterations, {:.1f} s", to_string(result.solve.status),
+                                                result.solve.ipopt_status, result.solve.iterations,
+                                                result.solve.wall_time_s)}};
+    const std::filesystem::path files[] = {output};
+    write_report_of(files, spec.robot, model, JointActuatorModel(actuators), report, options.report);
+  }
 
   if (options.json) {
     nlohmann::json out = {{"motion", spec.name},
@@ -89,6 +101,7 @@ void add_plan_verb(CLI::App& app, ExitCode& exit_code) {
   plan->add_option("--planner", options->planner, "override the spec's planner")
       ->check(CLI::IsMember({"kd", "aakd"}));
   plan->add_option("--actuators", options->actuators, "actuator YAML (default: beside the robot URDF)");
+  plan->add_option("--report", options->report, "also write the HTML report (docs/report.md) of the plan");
   plan->add_flag("--json", options->json, "print the result as JSON on stdout");
   plan->add_flag("--quiet", options->quiet, "no per-iteration progress on stderr");
   plan->callback([options, &exit_code] { exit_code.value = run_plan(*options); });

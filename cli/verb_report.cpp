@@ -1,11 +1,9 @@
-// `aakd report TRAJ [TRAJ...] --robot URDF [--actuators FILE] -o report.html`: one self-contained HTML file with a
+// `aakd report TRAJ [TRAJ...] --model URDF [--actuators FILE] -o report.html`: one self-contained HTML file with a
 // 3D replay and plots of plans and execution logs (docs/report.md).
-#include <fmt/format.h>
-
 #include <filesystem>
-#include <iostream>
 #include <memory>
 
+#include "cli/report_output.hpp"
 #include "cli/verbs.hpp"
 #include "models/actuators.hpp"
 #include "models/urdf_loader.hpp"
@@ -27,14 +25,10 @@ int run_report(const ReportVerbOptions& o) {
   const std::filesystem::path actuator_file = o.actuators.empty() ? default_actuator_file(o.urdf) : o.actuators;
   const Model model = load_model(o.urdf, actuator_file);
   const JointActuatorModel actuators(load_actuator_file(actuator_file));
-  ReportRobot robot{model, &actuators, load_link_visuals(o.urdf, model)};
   ReportOptions options;
   options.title = o.title;
   options.generator = std::string("aakd report ") + AAKD_VERSION;
-  write_report(o.trajectories, robot, options, o.out);
-  std::cout << fmt::format("wrote {} ({} trajector{}, {:.1f} MB): open it in a browser\n", o.out.string(),
-                           o.trajectories.size(), o.trajectories.size() == 1 ? "y" : "ies",
-                           static_cast<double>(std::filesystem::file_size(o.out)) / (1 << 20));
+  write_report_of(o.trajectories, o.urdf, model, actuators, options, o.out);
   return 0;
 }
 
@@ -48,7 +42,7 @@ void add_report_verb(CLI::App& app, ExitCode& exit_code) {
   report->add_option("TRAJ", options->trajectories, "trajectory files (.csv with its .meta.json): plans, logs")
       ->required()
       ->check(CLI::ExistingFile);
-  report->add_option("--robot", options->urdf, "robot URDF the trajectories were made for")
+  report->add_option("--model,--robot", options->urdf, "robot URDF the trajectories were made for")
       ->required()
       ->check(CLI::ExistingFile);
   report->add_option("--actuators", options->actuators, "actuator YAML (default: beside the URDF)")

@@ -1,5 +1,6 @@
 // `aakd simulate TRAJ [--controller replay] [--duration S] [-o LOG.csv] [--seed N] [--config SIM.yaml]`:
-// runs a plan in the simulator (docs/simulator.md) and logs the run in the trajectory format.
+// runs a plan in the simulator (docs/simulator.md) and logs the run in the trajectory format; `--report FILE` also
+// writes the HTML report of the log over the plan.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -8,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "cli/report_output.hpp"
 #include "cli/verbs.hpp"
 #include "executor/replay_controller.hpp"
 #include "executor/sim/sensors.hpp"
@@ -35,6 +37,7 @@ struct SimulateOptions {
   std::string model = "models/robots/mit_humanoid.urdf";
   ReplaySettings replay;
   int log_every = 1;
+  std::string report;
 };
 
 std::filesystem::path default_log_path(const std::filesystem::path& plan) {
@@ -123,6 +126,15 @@ int run_simulate(const SimulateOptions& options) {
                              summary.unconverged_steps);
   }
   std::cout << "log: " << log_path.string() << "\n";
+  if (!options.report.empty()) {
+    ReportOptions report;
+    report.generator = std::string("aakd simulate ") + AAKD_VERSION;
+    report.validation = {{"simulation", summary.non_foot_contact ? "FALL: " + summary.first_non_foot_contact +
+                                                                       " touched the terrain"
+                                                                 : "only the feet touched the terrain"}};
+    const std::filesystem::path files[] = {log_path, options.plan};
+    write_report_of(files, options.model, model, JointActuatorModel(actuators), report, options.report);
+  }
   return summary.non_foot_contact ? 1 : 0;
 }
 
@@ -143,6 +155,7 @@ void add_simulate_verb(CLI::App& app, ExitCode& exit_code) {
   sub->add_option("--kd", options->replay.kd, "replay: joint damping, N m s/rad");
   sub->add_flag("!--no-feed-forward", options->replay.feed_forward, "replay: do not add the plan's torques");
   sub->add_option("--log-every", options->log_every, "log one step in N");
+  sub->add_option("--report", options->report, "also write the HTML report (docs/report.md): the log over the plan");
   sub->callback([options, &exit_code] { exit_code.value = run_simulate(*options); });
 }
 

@@ -9,11 +9,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "cli/report_output.hpp"
 #include "cli/verbs.hpp"
 #include "models/error.hpp"
 #include "models/urdf_loader.hpp"
 #include "trajectories/trajectory_io.hpp"
-#include "validate/report/report_html.hpp"
 #include "validate/torque_validation.hpp"
 #include "validate/validation_plots.hpp"
 
@@ -155,9 +155,8 @@ void write_html_report(const ValidateOptions& o, const std::filesystem::path& ur
       {"violation intervals", std::to_string(r.violation_count())},
       {"smallest margin", fmt::format("{:.2f} N·m ({} at t = {:.3f} s)", w.worst_margin_Nm, w.joint, w.worst_time_s)},
       {"lowest bus voltage", fmt::format("{:.1f} V at t = {:.3f} s", r.min_voltage_V, r.time[r.min_voltage_sample])}};
-  const ReportRobot robot{.model = model, .actuators = &actuators, .visuals = load_link_visuals(urdf, model)};
   const std::filesystem::path files[] = {o.trajectory};
-  write_report(files, robot, options, o.report);
+  write_report_of(files, urdf, model, actuators, options, o.report);
 }
 
 int run_validate(const ValidateOptions& o) {

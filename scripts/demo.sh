@@ -15,16 +15,17 @@ echo "== 1. robot model: $ROBOT"
 "$AAKD" model inspect "$ROBOT" | head -4
 echo
 echo "== 2. plan: $MOTION (AAKD, Ipopt; progress on stderr)"
-"$AAKD" plan "$MOTION" -o "$OUT/frontflip.csv"
+"$AAKD" plan "$MOTION" -o "$OUT/frontflip.csv" --report "$OUT/frontflip.plan.html"
 echo
 echo "== 3. validate the plan: exact inverse-dynamics torques against the actuator envelope"
 "$AAKD" validate "$OUT/frontflip.csv" --model "$ROBOT" --plot "$OUT/plots" || echo "(validation reported violations)"
 echo
 echo "== 4. simulate the plan (replay controller: joint PD + the plan's torques)"
-"$AAKD" simulate "$OUT/frontflip.csv" --model "$ROBOT" -o "$OUT/frontflip.sim.csv" || echo "(simulation reported a failure)"
+"$AAKD" simulate "$OUT/frontflip.csv" --model "$ROBOT" -o "$OUT/frontflip.sim.csv" \
+  --report "$OUT/frontflip.sim.html" || echo "(simulation reported a failure)"
 echo
 echo "== 5. validate the simulated torques"
 "$AAKD" validate "$OUT/frontflip.sim.csv" --model "$ROBOT" || echo "(validation reported violations)"
 echo
 echo "== 6. report: $OUT/frontflip.html (open it in a browser)"
-"$AAKD" report "$OUT/frontflip.csv" "$OUT/frontflip.sim.csv" --robot "$ROBOT" -o "$OUT/frontflip.html"
+"$AAKD" report "$OUT/frontflip.csv" "$OUT/frontflip.sim.csv" --model "$ROBOT" -o "$OUT/frontflip.html"
