@@ -13,6 +13,7 @@
 #include "cli/verbs.hpp"
 #include "executor/landing/perturbation.hpp"
 #include "executor/landing/sim_execution.hpp"
+#include "executor/robot/robot_backend.hpp"
 #include "executor/sim/sensors.hpp"
 #include "executor/sim/sim_log.hpp"
 #include "executor/sim/simulator.hpp"
@@ -26,11 +27,14 @@ namespace {
 
 /// How long after the plan's end the run waits for a touchdown before it gives up (s).
 constexpr double kTouchdownWait_s = 0.5;
+/// On the robot: seconds of standing after the touchdown window before the safe stop (the simulator's landing
+/// judgement has its own standing time).
+constexpr double kStandAfterTouchdown_s = 2.0;
 
 struct ExecuteOptions {
   std::string plan;
   bool sim = false;
-  bool robot = false;
+  std::string robot;  ///< robot config (.robot.yaml); empty: not on the robot
   unsigned seed = 0;
   std::string perturb;
   int trials = 0;
@@ -43,12 +47,16 @@ struct ExecuteOptions {
   bool cheat = false;
 };
 
-/// Where a single run logs when --report needs a log and -o named none: beside the plan.
-std::filesystem::path default_log_path(const std::filesystem::path& plan) {
+/// Beside the plan, with `suffix` for its extension: where a run logs when -o names no file.
+std::filesystem::path log_beside(const std::filesystem::path& plan, const std::string& suffix) {
   std::filesystem::path out = plan;
   out.replace_extension();
-  return out.string() + ".exec.csv";
+  return out.string() + suffix;
 }
+/// A simulated run logs only when asked (-o, or --report which needs a log).
+std::filesystem::path default_log_path(const std::filesystem::path& plan) { return log_beside(plan, ".exec.csv"); }
+/// A robot run always logs.
+std::filesystem::path robot_log_path(const std::filesystem::path& plan) { return log_beside(plan, ".robot.csv"); }
 
 /// The plan's downward speed at its last sample (touchdown), m/s, from its CoM or base velocity.
 double touchdown_speed(const Trajectory& plan) {
@@ -177,11 +185,98 @@ void print_outcome(const Model& model, const Trial& t) {
                            m.count, o.events.mpc_failures);
 }
 
-int run_execute(const ExecuteOptions& options) {
-  if (options.robot) {
-    throw InputError("--robot: the robot backend is not wired into 'aakd execute' yet; use --sim");
+/// Writes the --report page: the run's log (solid) over the plan, with a verdict line in the header.
+void write_execution_report(const ExecuteOptions& o, const std::filesystem::path& urdf, const Model& model,
+                            const ActuatorSet& actuators, const std::string& log, const std::string& verdict_name,
+                            const std::string& verdict) {
+  ReportOptions report;
+  report.generator = std::string("aakd execute ") + AAKD_VERSION;
+  report.validation = {{verdict_name, verdict}};
+  const std::filesystem::path files[] = {log, o.plan};
+  write_report_of(files, urdf, model, JointActuatorModel(actuators), report, o.report);
+}
+
+/// `--robot ROBOT.yaml`: the landing controller on the robot's buses in real time (docs/robot.md). Pre-flight, ramp
+/// to the plan's first pose, the motion, then damping and motor-off; every tick logged.
+int run_execute_on_robot(const ExecuteOptions& options) {
+  if (options.trials > 0 || !options.perturb.empty() || options.cheat || !options.config.empty()) {
+    throw InputError("--robot: --trials, --perturb, --cheat and --config are simulator options");
   }
-  if (!options.sim) throw InputError("execute: choose a backend: --sim (or --robot, not available yet)");
+  const std::filesystem::path urdf = robot_config_model_path(options.robot);
+  const Model model = load_model(urdf);
+  const ActuatorSet actuators = load_actuator_file(default_actuator_file(urdf));
+  const RobotConfig config = load_robot_config(options.robot, model);
+  const Trajectory plan = read_trajectory(options.plan, model);
+  if (plan.samples() < 2) throw InputError(options.plan + ": expected a plan with at least 2 samples");
+  TrajectorySample first;
+  get_sample(plan, 0, first);
+  const LandingTarget target = landing_target_of(plan);
+  LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), LandingControllerSettings{});
+
+  RobotRunOptions run;
+  run.start_pose = first.q.tail(model.n_joints);
+  run.duration_s = plan.time[plan.samples() - 1] - plan.time[0] + kTouchdownWait_s + kStandAfterTouchdown_s;
+  run.stop_when_finished = false;
+  run.log_path = options.output.empty() ? robot_log_path(options.plan) : std::filesystem::path(options.output);
+  run.notes = {{"plan", options.plan}, {"controller", controller.name()}, {"robot", options.robot}};
+  if (!options.json) {
+    std::cerr << fmt::format("execute: {} on robot '{}' ({} joints, {} buses at {:.0f} Hz): pre-flight, ramp, "
+                             "{:.2f} s of motion; Ctrl-C stops safely\n",
+                             options.plan, config.name, config.motors.size(), config.buses.size(),
+                             1 / config.control_period_s, run.duration_s);
+  }
+  const RobotRunResult r = run_on_robot(config, model, controller, run);
+  const TickTimingSummary& t = r.timing;
+  const LandingEvents& events = controller.events();
+  if (options.json) {
+    std::cout << nlohmann::json{{"completed", r.completed()},
+                                {"reason", std::string(to_string(r.reason))},
+                                {"detail", r.detail},
+                                {"preflight_problems", r.preflight_problems},
+                                {"final_state", std::string(to_string(r.final_state))},
+                                {"ticks", r.ticks},
+                                {"running_time_s", r.running_time_s},
+                                {"touchdown_s", events.touchdown_s},
+                                {"timing", {{"latency_median_us", 1e6 * t.latency_median_s},
+                                            {"latency_worst_us", 1e6 * t.latency_worst_s},
+                                            {"work_median_us", 1e6 * t.work_median_s},
+                                            {"work_worst_us", 1e6 * t.work_worst_s},
+                                            {"overruns", t.overruns}}},
+                                {"missed_replies", r.missed_replies},
+                                {"resent_commands", r.resent_commands},
+                                {"garbage_frames", r.garbage_frames},
+                                {"limited_commands", r.limited_commands},
+                                {"realtime_notes", r.realtime.notes},
+                                {"log", run.log_path.string()}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << (r.completed() ? "COMPLETED" : "STOPPED") << ": " << to_string(r.reason)
+              << (r.detail.empty() ? "" : " (" + r.detail + ")") << "; final state " << to_string(r.final_state)
+              << "\n";
+    for (const std::string& p : r.preflight_problems) std::cout << "pre-flight: " << p << "\n";
+    if (events.touchdown_s >= 0) std::cout << fmt::format("touchdown at plan time {:.3f} s\n", events.touchdown_s);
+    std::cout << fmt::format("{} ticks; wake-up latency median {:.0f} us, worst {:.0f} us; tick work median {:.0f} us, "
+                             "worst {:.0f} us; {} overruns\n",
+                             r.ticks, 1e6 * t.latency_median_s, 1e6 * t.latency_worst_s, 1e6 * t.work_median_s,
+                             1e6 * t.work_worst_s, t.overruns);
+    std::cout << fmt::format("missed replies {}, resent {}, garbage frames {}, commands limited {}\n",
+                             r.missed_replies, r.resent_commands, r.garbage_frames, r.limited_commands);
+    for (const std::string& note : r.realtime.notes) std::cout << "note: " << note << "\n";
+    std::cout << "log: " << run.log_path.string() << "\n";
+  }
+  if (!options.report.empty() && std::filesystem::exists(run.log_path)) {
+    write_execution_report(options, urdf, model, actuators, run.log_path.string(), "robot run",
+                           std::string(r.completed() ? "COMPLETED: " : "STOPPED: ") + std::string(to_string(r.reason)));
+  }
+  return r.completed() ? 0 : 1;
+}
+
+int run_execute(const ExecuteOptions& options) {
+  if (options.sim == !options.robot.empty()) {
+    throw InputError("execute: choose one backend: --sim or --robot ROBOT.yaml");
+  }
+  if (!options.robot.empty()) return run_execute_on_robot(options);
   if (!std::filesystem::exists(options.model)) {
     throw InputError("--model: robot file '" + options.model + "' not found (run from the repository root or pass "
                      "--model PATH.urdf)");
@@ -217,11 +312,8 @@ int run_execute(const ExecuteOptions& options) {
       if (!run.output.empty()) std::cout << "log: " << run.output << "\n";
     }
     if (!run.report.empty()) {
-      ReportOptions report;
-      report.generator = std::string("aakd execute ") + AAKD_VERSION;
-      report.validation = {{"landing", (t.outcome.standing ? "LANDED AND STANDING: " : "FAILED: ") + t.outcome.reason}};
-      const std::filesystem::path files[] = {run.output, run.plan};
-      write_report_of(files, run.model, model, JointActuatorModel(actuators), report, run.report);
+      write_execution_report(run, run.model, model, actuators, run.output, "landing",
+                             (t.outcome.standing ? "LANDED AND STANDING: " : "FAILED: ") + t.outcome.reason);
     }
     return t.outcome.standing ? 0 : 1;
   }
@@ -260,7 +352,8 @@ void add_execute_verb(CLI::App& app, ExitCode& exit_code) {
                                                 "landing, 2 s of standing) and judge the landing");
   sub->add_option("TRAJ", options->plan, "plan to execute (trajectory .csv with its .meta.json)")->required();
   sub->add_flag("--sim", options->sim, "run in the simulator");
-  sub->add_flag("--robot", options->robot, "run on the robot (not available yet)");
+  sub->add_option("--robot", options->robot, "run on the robot described by this config (.robot.yaml, docs/robot.md)")
+      ->check(CLI::ExistingFile);
   sub->add_option("--seed", options->seed, "seed of the sensor noise and the perturbation draw");
   sub->add_option("--perturb", options->perturb, "perturbation ranges (YAML, format aakd-perturbation/1)");
   sub->add_option("--trials", options->trials,

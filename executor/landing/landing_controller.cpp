@@ -90,12 +90,15 @@ void LandingController::start(const SensorReadings& readings) {
   estimator_.reset(readings, p_guess_, v_guess_);
   q_ = estimator_.q();
   v_ = estimator_.v();
-  last_time_s_ = readings.time_s;
+  // The plan's clock starts with the controller: the simulator starts at the plan's first time, the robot's
+  // backend clock has already run through pre-flight and the ramp.
+  clock_offset_s_ = (plan_ != nullptr ? plan_->time[0] : 0.0) - readings.time_s;
+  last_time_s_ = readings.time_s + clock_offset_s_;
 }
 
 void LandingController::update(const SensorReadings& readings, std::span<JointCommand> commands) {
   AAKD_DEMAND(static_cast<int>(commands.size()) == model_.n_joints, "LandingController: one command per joint");
-  const double t = readings.time_s;
+  const double t = readings.time_s + clock_offset_s_;  // plan time
   const ExecutionPhase before = phases_.phase();
   phases_.update(t, readings.foot_contact);
   const ExecutionPhase phase = phases_.phase();

@@ -109,7 +109,8 @@ class LandingController : public Controller {
   std::function<void(VecXd&, VecXd&)> state_source_;
 
   VecXd q_, v_;
-  double last_time_s_ = 0;
+  double clock_offset_s_ = 0;  ///< plan time − backend time, fixed at start()
+  double last_time_s_ = 0;     ///< plan time of the last update
   double last_mpc_s_ = -1e9;
   std::vector<bool> mpc_contacts_;
   WbicCommand wbic_cmd_;
