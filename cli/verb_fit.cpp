@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -24,6 +25,7 @@ struct FitArgs {
   std::string log, module, output, prior, plot;
   bool json = false;
   int threads = 1;
+  CovarianceMethod covariance = CovarianceMethod::kNormalEquations;
 };
 
 std::string default_prior(const std::string& module) {
@@ -97,6 +99,12 @@ void add_fit_verb(CLI::App& app, ExitCode& exit_code) {
   fit->add_option("--plot", args->plot, "write an SVG of measured vs fitted torque and the fitted envelope");
   fit->add_flag("--json", args->json, "print the fitted parameters and standard deviations as JSON on stdout");
   fit->add_option("--threads", args->threads, "solver threads")->capture_default_str()->check(CLI::Range(1, 64));
+  const std::map<std::string, CovarianceMethod> covariance_methods = {
+      {"normal", CovarianceMethod::kNormalEquations}, {"ceres", CovarianceMethod::kCeresSparseQr}};
+  fit->add_option("--covariance", args->covariance,
+                  "standard deviations from the normal matrix (normal) or ceres::Covariance's sparse QR (ceres, slower)")
+      ->transform(CLI::CheckedTransformer(covariance_methods))
+      ->default_str("normal");
   fit->callback([args, &exit_code] {
     const auto start = std::chrono::steady_clock::now();
     const std::string prior_path = args->prior.empty() ? default_prior(args->module) : args->prior;
@@ -112,6 +120,7 @@ void add_fit_verb(CLI::App& app, ExitCode& exit_code) {
     FitOptions options;
     options.prior = prior.module;
     options.threads = args->threads;
+    options.covariance = args->covariance;
     options.progress = [](const std::string& msg) { std::cerr << msg << "\n"; };
     ActuatorFit result = fit_motor_module(log, options);
     result.motor.module.name = args->module;
