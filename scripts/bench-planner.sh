@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Solve time of the five shipped motions with KD and AAKD, beside the paper's Table III, in one run.
+# Solve time of the five shipped motions with KD and AAKD, beside the paper's Table III, in one run, and whether each
+# plan passes `aakd validate` (exact inverse-dynamics torques against the envelope): the paper's KD-vs-AAKD study.
 # Usage: scripts/bench-planner.sh [REPEATS]   (default 3; prints a Markdown table of medians)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,6 +15,10 @@ for motion in spin180 forward_jump lateral_jump frontflip backflip; do
       "$aakd" plan "problems/motions/$motion.yaml" --planner "$planner" --quiet --json \
         -o "$out/$motion-$planner.csv" > "$out/$motion-$planner-$r.json" || true
     done
+    if [ -f "$out/$motion-$planner.csv" ]; then
+      "$aakd" validate "$out/$motion-$planner.csv" --json > "$out/$motion-$planner-validate.json" || true
+    fi
+    echo "bench-planner: $motion $planner done" >&2
   done
 done
 /usr/bin/python3 - "$out" "$repeats" <<'PY'
@@ -25,8 +30,18 @@ cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.start
 print(f"machine: {cpu}, {len([l for l in open('/proc/cpuinfo') if l.startswith('processor')])} cores; "
       f"median of {repeats} solves each")
 print()
-print("| motion | KD (s) | KD iters | AAKD (s) | AAKD iters | AAKD / KD | paper KD | paper AAKD |")
-print("|---|---|---|---|---|---|---|---|")
+def verdict(motion, planner):
+    try:
+        v = json.load(open(f"{out}/{motion}-{planner}-validate.json"))
+    except (OSError, ValueError):
+        return "no plan"
+    if v["ok"]:
+        return "passes"
+    worst = min(v["joints"], key=lambda j: j["worst_margin_Nm"])
+    return f"{v['violation_intervals']} violations; {worst['joint']} {-worst['worst_margin_Nm']:.0f} N·m over"
+
+print("| motion | KD (s) | KD iters | AAKD (s) | AAKD iters | AAKD / KD | paper KD | paper AAKD | KD plan vs envelope | AAKD plan vs envelope |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for motion, (pkd, paakd) in paper.items():
     row = {}
     for planner in ("kd", "aakd"):
@@ -38,5 +53,5 @@ for motion, (pkd, paakd) in paper.items():
     kd, aakd = row["kd"], row["aakd"]
     mark = lambda r: f"{r[0]:.2f}" + ("" if r[2] else " (failed)")
     print(f"| {motion} | {mark(kd)} | {kd[1]:.0f} | {mark(aakd)} | {aakd[1]:.0f} | "
-          f"{aakd[0] / kd[0]:.2f} | {pkd} | {paakd} |")
+          f"{aakd[0] / kd[0]:.2f} | {pkd} | {paakd} | {verdict(motion, 'kd')} | {verdict(motion, 'aakd')} |")
 PY
