@@ -221,6 +221,17 @@ void set_options(Ipopt::OptionsList& list, const IpoptOptions& options) {
   list.SetIntegerValue("max_iter", options.max_iterations);
   list.SetNumericValue("tol", options.tolerance);
   list.SetNumericValue("constr_viol_tol", options.constraint_violation_tolerance);
+  if (options.stall_iterations > 0) {
+    // Only feasibility, complementarity and the objective's progress decide; dual infeasibility (which a
+    // limited-memory Hessian drives down slowly) and the overall error do not.
+    constexpr double kIgnored = 1e20;
+    list.SetIntegerValue("acceptable_iter", options.stall_iterations);
+    list.SetNumericValue("acceptable_tol", kIgnored);
+    list.SetNumericValue("acceptable_dual_inf_tol", kIgnored);
+    list.SetNumericValue("acceptable_constr_viol_tol", options.stall_constraint_violation);
+    list.SetNumericValue("acceptable_compl_inf_tol", options.stall_constraint_violation);
+    list.SetNumericValue("acceptable_obj_change_tol", options.stall_objective_change);
+  }
   if (!options.log_file.empty()) {
     list.SetStringValue("output_file", options.log_file);
     list.SetIntegerValue("file_print_level", kLogFilePrintLevel);

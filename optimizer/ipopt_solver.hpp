@@ -34,6 +34,13 @@ struct IpoptOptions {
   double constraint_violation_tolerance = 1e-4;    ///< Ipopt "constr_viol_tol", absolute, in constraint units
   double max_wall_time_s = kUnbounded;             ///< stops with kTimeLimit when exceeded (checked per iteration)
   int limited_memory_history = 6;                  ///< L-BFGS pairs kept (kLimitedMemory only)
+  /// Stall exit (Ipopt's "acceptable" termination, status kSolvedToAcceptableLevel): stop when, for
+  /// `stall_iterations` iterations in a row, the constraints hold to `stall_constraint_violation` and the objective
+  /// changes by less than `stall_objective_change` (relative) per iteration — a feasible point the quasi-Newton
+  /// tail only polishes. 0: Ipopt's own acceptable-point defaults.
+  int stall_iterations = 0;
+  double stall_objective_change = 1e-6;
+  double stall_constraint_violation = 1e-5;
   std::string log_file;                            ///< Ipopt's iteration log (print level 5); empty: none
 };
 

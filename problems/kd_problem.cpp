@@ -444,6 +444,10 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   options.tolerance = spec.solver.tolerance;
   options.constraint_violation_tolerance = spec.solver.constraint_tolerance;
   options.max_wall_time_s = spec.solver.max_wall_time_s;
+  constexpr double kStallFeasibilityShare = 0.1;  ///< a stalled iterate must be this much inside the tolerance
+  options.stall_iterations = spec.solver.stall_iterations;
+  options.stall_objective_change = spec.solver.stall_objective_change;
+  options.stall_constraint_violation = kStallFeasibilityShare * spec.solver.constraint_tolerance;
   options.barrier = spec.solver.adaptive_barrier ? BarrierStrategy::kAdaptive : BarrierStrategy::kMonotone;
   PlanResult result;
   result.solve = solve_with_ipopt(problem.nlp(), options, progress);

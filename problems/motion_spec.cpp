@@ -167,6 +167,9 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
     so.tolerance = positive(s, "tolerance", so.tolerance);
     so.constraint_tolerance = positive(s, "constraint_tolerance", so.constraint_tolerance);
     so.max_wall_time_s = positive(s, "max_wall_time_s", so.max_wall_time_s);
+    so.stall_iterations = s.get("stall_iterations", so.stall_iterations);
+    if (so.stall_iterations < 0) throw InputError(s.where("stall_iterations") + "expected an integer >= 0 (0: off)");
+    so.stall_objective_change = positive(s, "stall_objective_change", so.stall_objective_change);
     so.exact_hessian = s.get("exact_hessian", so.exact_hessian);
     const std::string barrier = s.get<std::string>("barrier", so.adaptive_barrier ? "adaptive" : "monotone");
     if (barrier != "adaptive" && barrier != "monotone") {

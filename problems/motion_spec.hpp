@@ -41,6 +41,10 @@ struct PlannerSolverOptions {
   double tolerance = 1e-4;                 ///< Ipopt scaled NLP error
   double constraint_tolerance = 1e-4;      ///< absolute, in constraint units
   double max_wall_time_s = 120;
+  /// Stall exit (IpoptOptions::stall_*): feasible to constraint_tolerance / 10 and the objective moving by less than
+  /// stall_objective_change (relative) per iteration, for stall_iterations in a row. 0 iterations: off.
+  int stall_iterations = 15;
+  double stall_objective_change = 1e-6;
   bool exact_hessian = false;              ///< the constraints provide no Hessians: limited-memory is the default
   bool adaptive_barrier = true;            ///< Ipopt's adaptive μ update (fewer iterations on these problems)
 };

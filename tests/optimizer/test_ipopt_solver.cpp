@@ -188,6 +188,26 @@ TEST(Ipopt, WallTimeLimitStops) {
   EXPECT_EQ(result.iterations, 0);
 }
 
+TEST(Ipopt, StallExitStopsAtAFeasiblePointWhoseObjectiveNoLongerMoves) {
+  auto solve = [](int stall_iterations) {
+    Problem problem;
+    test::add_pendulum_swing_up(problem, 61, 4.0, 10.0);
+    IpoptOptions options = with_hessian(HessianMode::kLimitedMemory);
+    options.stall_iterations = stall_iterations;
+    options.stall_objective_change = 1e-4;
+    options.stall_constraint_violation = 1e-6;
+    return solve_with_ipopt(problem, options);
+  };
+  const SolveResult strict = solve(0), stalled = solve(5);
+  ASSERT_EQ(strict.status, SolveStatus::kSolved) << strict.summary();
+  ASSERT_EQ(stalled.status, SolveStatus::kSolvedToAcceptableLevel) << stalled.summary();
+  EXPECT_TRUE(stalled.succeeded());
+  EXPECT_LT(stalled.iterations, strict.iterations);
+  EXPECT_LE(stalled.primal_infeasibility, 1e-6);  // the stall test's feasibility bound held
+  // Five iterations of < 1e-4 relative change each: the objective is within a few 1e-4 of the strict optimum.
+  EXPECT_NEAR(stalled.objective, strict.objective, 1e-2 * std::abs(strict.objective));
+}
+
 TEST(Ipopt, IterationLimit) {
   Problem problem;
   test::add_hs071(problem);
