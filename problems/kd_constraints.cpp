@@ -1,5 +1,7 @@
 #include "problems/kd_constraints.hpp"
 
+#include <algorithm>
+
 #include "models/dynamics.hpp"
 #include "problems/jet_jacobian.hpp"
 
@@ -347,8 +349,12 @@ class FrictionPyramid final : public ContactPairConstraint {
 };
 
 // ---------------------------------------------------------------------------------------------------------------
-/// AAKD: at every stance knot, a·τ_j + b·q̇_j ≤ c for each leg joint j and each torque row of its linear envelope,
-/// with τ the linearised approximate torque (leg_torques).
+/// AAKD: a·τ_j + b·q̇_j ≤ c for each joint j and each torque row of its linear envelope, at each knot, with τ the
+/// approximate joint torque
+///   τ ≈ −Sⱼ Σ J_c,iᵀ f_i                                   (the paper: legs, stance knots; leg_torques)
+///     + [M(q_ref) v̇ + h(q_ref, v_ref)]ⱼ                    (with inertia: every joint, every knot)
+/// where v̇ at knot k is (v_k − v_{k−1})/dt as the plan records it (knot 0 takes knot 1's), and M, h are evaluated at
+/// the knot's reference, as the contact Jacobians are linearised about it: rows stay linear in v.
 class ActuatorLimits final : public ConstraintSet {
  public:
   struct Row {
@@ -356,22 +362,30 @@ class ActuatorLimits final : public ConstraintSet {
     int joint;
     LinearTorqueSpeedRow envelope_row;
   };
-
   ActuatorLimits(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows,
-                 std::vector<int> knots)
+                 std::vector<int> knots, std::vector<ReferenceInertia> inertia)
       : ConstraintSet("actuator_limits", static_cast<int>(rows.size())),
         ctx_(ctx),
         legs_(legs),
         rows_(std::move(rows)),
-        knots_(std::move(knots)) {
+        knots_(std::move(knots)),
+        inertia_(std::move(inertia)) {
     SparseBlock& q = declare_jacobian(ctx.vars.q);
     SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
     SparseBlock& v = declare_jacobian(ctx.vars.v);
     for (std::size_t r = 0; r < rows_.size(); ++r) {
-      const int k = rows_[r].knot;
-      q.declare_dense(static_cast<int>(r), nv(ctx) * k, 1, nv(ctx));
-      f.declare_dense(static_cast<int>(r), nc3(ctx) * k, 1, nc3(ctx));
-      if (rows_[r].envelope_row.b != 0) v.declare(static_cast<int>(r), nv(ctx) * k + 6 + rows_[r].joint);
+      const int k = rows_[r].knot, rr = static_cast<int>(r);
+      if (in_stance(k)) {
+        q.declare_dense(rr, nv(ctx) * k, 1, nv(ctx));
+        f.declare_dense(rr, nc3(ctx) * k, 1, nc3(ctx));
+      }
+      if (with_inertia()) {
+        const auto [now, before] = acceleration_knots(k);
+        v.declare_dense(rr, nv(ctx) * now, 1, nv(ctx));
+        v.declare_dense(rr, nv(ctx) * before, 1, nv(ctx));
+      } else if (rows_[r].envelope_row.b != 0) {
+        v.declare(rr, nv(ctx) * k + 6 + rows_[r].joint);
+      }
     }
   }
   int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
@@ -383,8 +397,7 @@ class ActuatorLimits final : public ConstraintSet {
   void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
     std::size_t r = 0;
     for (int k : knots_) {
-      const VecXd tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(nv(ctx_) * k, nv(ctx_))),
-                                            VecXd(x[ctx_.vars.contact_f].segment(nc3(ctx_) * k, nc3(ctx_))));
+      const VecXd tau = torques(x, k);
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         const Row& row = rows_[r];
         const double qd = x[ctx_.vars.v][nv(ctx_) * k + 6 + row.joint];
@@ -397,34 +410,74 @@ class ActuatorLimits final : public ConstraintSet {
     SparseBlock& f = J(ctx_.vars.contact_f);
     SparseBlock& v = J(ctx_.vars.v);
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
+    const double dt = ctx_.plan->dt;
     std::size_t r = 0;
     for (int k : knots_) {
-      const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
-      const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
-      VecXd tau;
-      MatXd d_q;
-      jet_jacobian([&]<class T>(const VecX<T>& in) { return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>()); },
-                   x_q, tau, d_q);
-      // τ is linear in the forces: its force Jacobian is τ of unit forces.
-      MatXd d_f(tau.size(), n_f);
-      for (int c = 0; c < n_f; ++c) {
-        d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)));
+      MatXd d_q, d_f;
+      if (in_stance(k)) {
+        const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
+        const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
+        VecXd tau;
+        jet_jacobian([&]<class T>(const VecX<T>& in) { return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>()); },
+                     x_q, tau, d_q);
+        // τ is linear in the forces: its force Jacobian is τ of unit forces.
+        d_f.resize(tau.size(), n_f);
+        for (int c = 0; c < n_f; ++c) {
+          d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)));
+        }
       }
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         const Row& row = rows_[r];
         const int rr = static_cast<int>(r);
-        q.set_block(rr, n_q * k, MatXd(row.envelope_row.a * d_q.row(row.joint)));
-        f.set_block(rr, n_f * k, MatXd(row.envelope_row.a * d_f.row(row.joint)));
-        if (row.envelope_row.b != 0) v.at(rr, n_q * k + 6 + row.joint) = row.envelope_row.b;
+        const double a = row.envelope_row.a, b = row.envelope_row.b;
+        if (in_stance(k)) {
+          q.set_block(rr, n_q * k, MatXd(a * d_q.row(row.joint)));
+          f.set_block(rr, n_f * k, MatXd(a * d_f.row(row.joint)));
+        }
+        if (with_inertia()) {
+          const auto [now, before] = acceleration_knots(k);
+          const Eigen::RowVectorXd d_vdot = a / dt * inertia_[static_cast<std::size_t>(k)].mass_rows.row(row.joint);
+          Eigen::RowVectorXd d_now = d_vdot, d_before = -d_vdot;
+          (k == now ? d_now : d_before)[6 + row.joint] += b;
+          v.set_block(rr, n_q * now, MatXd(d_now));
+          v.set_block(rr, n_q * before, MatXd(d_before));
+        } else if (b != 0) {
+          v.at(rr, n_q * k + 6 + row.joint) = b;
+        }
       }
     }
   }
 
  private:
+  bool with_inertia() const { return !inertia_.empty(); }
+  bool in_stance(int k) const {
+    const auto& s = ctx_.plan->stance[static_cast<std::size_t>(k)];
+    return std::any_of(s.begin(), s.end(), [](char c) { return c != 0; });
+  }
+  /// The knots whose velocities form v̇ at knot k: (k, k − 1), and (1, 0) at knot 0.
+  static std::pair<int, int> acceleration_knots(int k) { return k == 0 ? std::pair{1, 0} : std::pair{k, k - 1}; }
+
+  VecXd torques(const VariableValues& x, int k) const {
+    const int n_q = nv(ctx_), n_f = nc3(ctx_);
+    VecXd tau = VecXd::Zero(ctx_.model->n_joints);
+    if (in_stance(k)) {
+      tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(n_q * k, n_q)),
+                                VecXd(x[ctx_.vars.contact_f].segment(n_f * k, n_f)));
+    }
+    if (with_inertia()) {
+      const auto [now, before] = acceleration_knots(k);
+      const VecXd vdot = (x[ctx_.vars.v].segment(n_q * now, n_q) - x[ctx_.vars.v].segment(n_q * before, n_q)) /
+                         ctx_.plan->dt;
+      tau += inertia_[static_cast<std::size_t>(k)].torques(vdot);
+    }
+    return tau;
+  }
+
   KdContext ctx_;
   std::vector<LegChain> legs_;
   std::vector<Row> rows_;   // sorted by knot
   std::vector<int> knots_;  // distinct knots in order
+  std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -541,24 +594,43 @@ std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, doubl
   return std::make_unique<FrictionPyramid>(ctx, std::move(pairs), mu);
 }
 
+std::vector<ReferenceInertia> reference_inertia(const Model& model, const KnotPlan& plan) {
+  Data<double> data(model);
+  std::vector<ReferenceInertia> out;
+  for (int k = 0; k < plan.num_knots; ++k) {
+    ReferenceInertia in;
+    in.mass_rows = crba(model, data, plan.q_ref[k]).bottomRows(model.n_joints);
+    in.bias = nonlinear_effects(model, data, plan.q_ref[k], plan.v_ref[k]).tail(model.n_joints);
+    out.push_back(std::move(in));
+  }
+  return out;
+}
+
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<LinearEnvelope> envelopes) {
+                                                     std::vector<LinearEnvelope> envelopes, bool with_inertia) {
+  const Model& model = *ctx.model;
+  const KnotPlan& plan = *ctx.plan;
+  std::vector<char> on_leg(static_cast<std::size_t>(model.n_joints), 0);
+  for (const LegChain& leg : legs) {
+    for (int j : leg.joints) on_leg[static_cast<std::size_t>(j)] = 1;
+  }
   std::vector<ActuatorLimits::Row> rows;
   std::vector<int> knots;
-  for (int k = 0; k < ctx.plan->num_knots; ++k) {
-    bool any = false;
-    for (char s : ctx.plan->stance[k]) any = any || s;
-    if (!any) continue;  // in flight the contact forces are zero and so are the approximate torques
+  for (int k = 0; k < plan.num_knots; ++k) {
+    const bool stance = std::any_of(plan.stance[k].begin(), plan.stance[k].end(), [](char c) { return c != 0; });
+    // Without inertia, flight knots and arms carry no approximate torque (zero contact forces, no contacts).
+    if (!stance && !with_inertia) continue;
     knots.push_back(k);
-    for (const LegChain& leg : legs) {
-      for (int j : leg.joints) {
-        for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(j)].rows) {
-          if (row.a != 0) rows.push_back({k, j, row});  // speed rows are variable bounds on q̇
-        }
+    for (int j = 0; j < model.n_joints; ++j) {
+      if (!with_inertia && !on_leg[static_cast<std::size_t>(j)]) continue;
+      for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(j)].rows) {
+        if (row.a != 0) rows.push_back({k, j, row});  // speed rows are variable bounds on q̇
       }
     }
   }
-  return std::make_unique<ActuatorLimits>(ctx, legs, std::move(rows), std::move(knots));
+  std::vector<ReferenceInertia> inertia;
+  if (with_inertia && plan.num_knots > 1) inertia = reference_inertia(model, plan);
+  return std::make_unique<ActuatorLimits>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
 }
 
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& w) {

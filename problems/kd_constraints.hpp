@@ -40,9 +40,21 @@ std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu);
-/// AAKD: per stance knot, each leg joint's approximate torque inside its linear torque-speed envelope.
+/// The inertial and bias part of the AAKD torque model at one knot, evaluated at the knot's reference:
+/// [M(q_ref) v̇ + h(q_ref, v_ref)] on the joint rows.
+struct ReferenceInertia {
+  MatXd mass_rows;  ///< n × nv: the joint rows of M(q_ref)
+  VecXd bias;       ///< n: the joint rows of h(q_ref, v_ref)
+  VecXd torques(const VecXd& vdot) const { return mass_rows * vdot + bias; }
+};
+/// Per knot, for every knot of the plan.
+std::vector<ReferenceInertia> reference_inertia(const Model& model, const KnotPlan& plan);
+
+/// AAKD: each joint's approximate torque inside its linear torque-speed envelope. The paper's form
+/// (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance knots. With inertia: plus M(q_ref) v̇ + h(q_ref,
+/// v_ref) on every joint at every knot, so that push-off accelerations and the limbs' swing in flight are bounded too.
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<LinearEnvelope> envelopes);
+                                                     std::vector<LinearEnvelope> envelopes, bool with_inertia);
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& weights);
 
 /// The linearised leg torques (dim n; zero off the legs) at knot k, templated for autodiff.

@@ -382,7 +382,7 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
     for (int j = 0; j < n; ++j) {
       envelopes.push_back(actuators->linear_envelope(actuators->index_of(model.joint_names[j]), bus_voltage_V));
     }
-    nlp_.add_constraint(make_actuator_limits(ctx, legs_, std::move(envelopes)));
+    nlp_.add_constraint(make_actuator_limits(ctx, legs_, std::move(envelopes), spec.actuator_inertia));
   }
   nlp_.add_cost(make_tracking_cost(ctx, spec.weights));
 }
@@ -429,6 +429,11 @@ Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMe
   // v̇ by the scheme's backward differences (the last sample repeats: a plan ends at touchdown).
   for (int k = 1; k < K; ++k) traj.vdot.row(k) = (traj.v.row(k) - traj.v.row(k - 1)) / plan_.dt;
   if (K > 1) traj.vdot.row(0) = traj.vdot.row(1);
+  // tau: the torques the planner's model predicts, the inertial part included when it was planned with it.
+  if (spec_.actuator_inertia && K > 1) {
+    const std::vector<ReferenceInertia> inertia = reference_inertia(model_, plan_);
+    for (int k = 0; k < K; ++k) traj.tau.row(k) += inertia[k].torques(traj.vdot.row(k).transpose()).transpose();
+  }
   return traj;
 }
 

@@ -73,6 +73,7 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   if (planner == "kd") spec.planner = PlannerKind::KD;
   else if (planner == "aakd") spec.planner = PlannerKind::AAKD;
   else throw InputError(root.where("planner") + "expected 'kd' or 'aakd', got '" + planner + "'");
+  spec.actuator_inertia = root.get("actuator_inertia", spec.actuator_inertia);
   spec.knot_dt_s = positive(root, "knot_dt_s", spec.knot_dt_s);
   if (spec.knot_dt_s < kMinKnotDt_s || spec.knot_dt_s > kMaxKnotDt_s) {
     throw InputError(root.where("knot_dt_s") + "expected a knot spacing in [0.005, 0.1] s");
