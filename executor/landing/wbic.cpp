@@ -122,6 +122,7 @@ void Wbic::kinematic_stage(const VecXd& q, const VecXd& v) {
     Jbar_.noalias() = Jpre_.transpose() * S_pinv_;  // Jpre⁺
     if (t.in_position_stage) dq_.noalias() += Jbar_ * (t.error - t.J * dq_);
     qd_cmd_.noalias() += Jbar_ * (t.xd_des - t.J * qd_cmd_);
+    if (i + 1 == task_count_) break;  // no task below the last one needs its null space
     N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
     N_.swap(N_next_);
   }
@@ -134,9 +135,10 @@ void Wbic::acceleration_stage(const VecXd& v) {
   const int nv = model_.nv;
   // Contact "task zero": q̈ = J̄_c (−J̇_c v), N = I − J̄_c J_c.
   if (J_c_.rows() > 0) {
-    S_.noalias() = J_c_ * M_inv_ * J_c_.transpose();
+    MinvJt_.noalias() = M_inv_ * J_c_.transpose();  // M⁻¹Jᵀ once: both S and J̄ use it
+    S_.noalias() = J_c_ * MinvJt_;
     pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = M_inv_ * J_c_.transpose() * S_pinv_;
+    Jbar_.noalias() = MinvJt_ * S_pinv_;
     qdd_.noalias() = Jbar_ * (-Jc_dot_v_);
     N_ = I_nv_;
     N_.noalias() -= Jbar_ * J_c_;
@@ -147,10 +149,12 @@ void Wbic::acceleration_stage(const VecXd& v) {
   for (int i = 0; i < task_count_; ++i) {
     const Task& t = tasks_[i];
     Jpre_.noalias() = t.J * N_;
-    S_.noalias() = Jpre_ * M_inv_ * Jpre_.transpose();
+    MinvJt_.noalias() = M_inv_ * Jpre_.transpose();
+    S_.noalias() = Jpre_ * MinvJt_;
     pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = M_inv_ * Jpre_.transpose() * S_pinv_;
+    Jbar_.noalias() = MinvJt_ * S_pinv_;
     qdd_.noalias() += Jbar_ * (t.xdd_cmd - t.Jdot_v - t.J * qdd_);
+    if (i + 1 == task_count_) break;
     N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
     N_.swap(N_next_);
   }

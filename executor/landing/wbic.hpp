@@ -124,7 +124,7 @@ class Wbic {
   WbicSettings settings_;
   Data<double> data_;
   Eigen::LLT<MatXd> llt_;
-  MatXd M_inv_, J_c_, N_, N_next_, Jpre_, Jbar_, S_, S_pinv_, I_nv_;
+  MatXd M_inv_, J_c_, N_, N_next_, Jpre_, Jbar_, S_, S_pinv_, I_nv_, MinvJt_;
   VecXd Jc_dot_v_, dq_, qd_cmd_, qdd_;
   Mat3X<double> J_point_;
   std::vector<Task> tasks_;
