@@ -47,16 +47,6 @@ struct ExecuteOptions {
   bool cheat = false;
 };
 
-/// Beside the plan, with `suffix` for its extension: where a run logs when -o names no file.
-std::filesystem::path log_beside(const std::filesystem::path& plan, const std::string& suffix) {
-  std::filesystem::path out = plan;
-  out.replace_extension();
-  return out.string() + suffix;
-}
-/// A simulated run logs only when asked (-o, or --report which needs a log).
-std::filesystem::path default_log_path(const std::filesystem::path& plan) { return log_beside(plan, ".exec.csv"); }
-/// A robot run always logs.
-std::filesystem::path robot_log_path(const std::filesystem::path& plan) { return log_beside(plan, ".robot.csv"); }
 
 /// The plan's downward speed at its last sample (touchdown), m/s, from its CoM or base velocity.
 double touchdown_speed(const Trajectory& plan) {
@@ -217,7 +207,8 @@ int run_execute_on_robot(const ExecuteOptions& options) {
   run.start_pose = first.q.tail(model.n_joints);
   run.duration_s = plan.time[plan.samples() - 1] - plan.time[0] + kTouchdownWait_s + kStandAfterTouchdown_s;
   run.stop_when_finished = false;
-  run.log_path = options.output.empty() ? robot_log_path(options.plan) : std::filesystem::path(options.output);
+  run.log_path = options.output.empty() ? log_beside(options.plan, ".robot.csv")  // a robot run always logs
+                                        : std::filesystem::path(options.output);
   run.notes = {{"plan", options.plan}, {"controller", controller.name()}, {"robot", options.robot}};
   if (!options.json) {
     std::cerr << fmt::format("execute: {} on robot '{}' ({} joints, {} buses at {:.0f} Hz): pre-flight, ramp, "
@@ -302,7 +293,8 @@ int run_execute(const ExecuteOptions& options) {
 
   if (options.trials == 0) {
     ExecuteOptions run = options;
-    if (run.output.empty() && !run.report.empty()) run.output = default_log_path(run.plan).string();
+    // A simulated run logs only when asked: -o, or --report, which needs a log.
+    if (run.output.empty() && !run.report.empty()) run.output = log_beside(run.plan, ".exec.csv").string();
     const Trial t = run_trial(model, actuators, plan, config, spec ? &*spec : nullptr, run.seed, run,
                               !run.output.empty());
     if (options.json) {

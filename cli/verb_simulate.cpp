@@ -40,12 +40,6 @@ struct SimulateOptions {
   std::string report;
 };
 
-std::filesystem::path default_log_path(const std::filesystem::path& plan) {
-  std::filesystem::path out = plan;
-  out.replace_extension();
-  return out.string() + ".sim.csv";
-}
-
 std::string roll_pitch_yaw_text(const VecXd& q) {
   const Mat3d R = base_rotation<double>(q);
   const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
@@ -93,7 +87,7 @@ int run_simulate(const SimulateOptions& options) {
   };
 
   const std::filesystem::path log_path =
-      options.output.empty() ? default_log_path(options.plan) : std::filesystem::path(options.output);
+      options.output.empty() ? log_beside(options.plan, ".sim.csv") : std::filesystem::path(options.output);
   SimLogWriter log(log_path, sim, std::string("aakd simulate ") + AAKD_VERSION,
                    {{"plan", options.plan},
                     {"controller", controller.name()},

@@ -3,9 +3,19 @@
 /// A verb's callback returns the process exit code (0 ok, 1 "the thing checked failed", 2 bad input).
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
+#include <string>
 
 namespace aakd::cli {
+
+/// `file` with its extension replaced by `suffix` ("run.csv", ".sim.csv" → "run.sim.csv"): where a verb writes its
+/// log when -o names none.
+inline std::filesystem::path log_beside(const std::filesystem::path& file, const std::string& suffix) {
+  std::filesystem::path out = file;
+  out.replace_extension();
+  return out.string() + suffix;
+}
 
 /// Set by a verb's callback; main returns it.
 struct ExitCode {

@@ -35,10 +35,10 @@ constexpr double kMinSaturationDroop = 0.02;
 constexpr double kMaxSaturationRelStd = 0.2;
 constexpr double kMinEfficiency = 0.3;
 constexpr double kMinSharpness = 1.0, kMaxSharpness = 20.0;
-constexpr double kMinReciprocalCondition = 1e-14;
+constexpr double kMinReciprocalCondition = 1e-14;  ///< eigenvalue ratio of JᵀJ below which it is rank-deficient
 constexpr size_t kNoiseBins = 20;                  ///< |prediction| bins of the noise-model fit
 constexpr size_t kMinSamplesPerNoiseBin = 200;
-constexpr double kMinNoiseFloorFraction = 0.01;    ///< σ₀ ≥ this × the noisiest bin's σ: weights within 100:1  ///< eigenvalue ratio of JᵀJ below which it is rank-deficient
+constexpr double kMinNoiseFloorFraction = 0.01;    ///< σ₀ ≥ this × the noisiest bin's σ: weights within 100:1
 
 enum class LossKind { kSoftL1, kCauchy };
 struct Loss {
@@ -295,7 +295,7 @@ StdDevs parameter_std_devs(ceres::Problem& problem, const std::vector<ParameterB
   StdDevs out;
   std::map<const double*, std::vector<double>> variances;
   if (method == CovarianceMethod::kNormalEquations) {
-    // p × p normal matrix (p ≤ 12 + segments) instead of a QR/SVD of the m-row Jacobian: same estimate, ~10× faster.
+    // p × p normal matrix (p ≤ 12 + segments) instead of a QR of the m-row Jacobian: the same estimate.
     const int p = jacobian.num_cols;
     Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(p, p);
     for (int r = 0; r < jacobian.num_rows; ++r) {
@@ -434,9 +434,11 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
   coarse.log = &coarse_log;
   coarse.segment.clear();
   for (size_t k = 0; k < n; k += stride) coarse.segment.push_back(d.segment[k]);
-  const std::unique_ptr<ceres::Problem> coarse_problem = make_problem(coarse, x, freedom);
   const std::unique_ptr<ceres::Problem> full_problem = make_problem(d, x, freedom);
   ceres::Problem& problem = *full_problem;
+  // A short log has no subset: the early stages run on the full problem.
+  const std::unique_ptr<ceres::Problem> subset_problem = stride > 1 ? make_problem(coarse, x, freedom) : nullptr;
+  ceres::Problem& coarse_problem = stride > 1 ? *subset_problem : problem;
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -454,7 +456,6 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
                          summary.final_cost, summary.termination_type == ceres::CONVERGENCE ? "converged" : "stopped"));
   };
 
-  // Residuals (normalised, not robustified) at the current point, per channel.
   // Residuals and predictions (normalised, not robustified, not weighted) at the current point, per channel.
   struct ChannelResiduals {
     std::vector<double> abs_residual, abs_prediction;
@@ -492,7 +493,7 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
       coarse.weight[c].clear();
       for (size_t k = 0; k < n; ++k) {
         d.weight[c][k] = 1.0 / noise.sigma(r.abs_prediction[k]);
-        if (k % stride == 0) coarse.weight[c].push_back(d.weight[c][k]);
+        if (stride > 1 && k % stride == 0) coarse.weight[c].push_back(d.weight[c][k]);
       }
       progress(fmt::format("fit: {} noise σ = {:.3g} + {:.3g} × |value| (normalised)", kChannelNames[c],
                            noise.sigma0, noise.sigma1));
@@ -513,10 +514,10 @@ ActuatorFit fit_motor_module(const DynoLog& log, const FitOptions& opt) {
   loss.scale = {kFirstStageScale, kFirstStageScale, kFirstStageScale};
   progress(fmt::format("fit: {} samples, {} segment(s){}", n, segments, has_power ? ", bus power logged" : ""));
   const std::string subset = stride > 1 ? fmt::format(" on every {}th sample", stride) : "";
-  solve(*coarse_problem, "soft-L1 stage" + subset);
-  cauchy_stage(*coarse_problem, "Cauchy stage" + subset);
+  solve(coarse_problem, "soft-L1 stage" + subset);
+  cauchy_stage(coarse_problem, "Cauchy stage" + subset);
   reweight();
-  if (stride > 1) cauchy_stage(*coarse_problem, "weighted Cauchy stage" + subset);
+  if (stride > 1) cauchy_stage(coarse_problem, "weighted Cauchy stage" + subset);
   cauchy_stage(problem, "weighted Cauchy stage");
 
   const std::vector<ParameterBlock> reported = {{x.kt, 1}, {x.sat, 2}, {x.eta, 1}, {x.fric, 2}, {x.rs, 1}, {x.rb, 1}};

@@ -16,7 +16,7 @@
 namespace aakd {
 
 /// How the parameter covariance is computed: from the p × p normal matrix (default; fast), or by ceres::Covariance
-/// with a sparse QR of the Jacobian (the cross-check; ~10× slower on a 100k-sample log).
+/// with a sparse QR of the Jacobian (the cross-check; ~0.3 s more on a 100k-sample log).
 enum class CovarianceMethod { kNormalEquations, kCeresSparseQr };
 
 struct FitOptions {

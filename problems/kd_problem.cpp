@@ -429,7 +429,7 @@ Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMe
   // v̇ by the scheme's backward differences (the last sample repeats: a plan ends at touchdown).
   for (int k = 1; k < K; ++k) traj.vdot.row(k) = (traj.v.row(k) - traj.v.row(k - 1)) / plan_.dt;
   if (K > 1) traj.vdot.row(0) = traj.vdot.row(1);
-  // tau: the torques the planner's model predicts, the inertial part included when it was planned with it.
+  // tau: the torques the AAKD model predicts (with its inertial part unless the spec turns it off), for KD plans too.
   if (spec_.actuator_inertia && K > 1) {
     const std::vector<ReferenceInertia> inertia = reference_inertia(model_, plan_);
     for (int k = 0; k < K; ++k) traj.tau.row(k) += inertia[k].torques(traj.vdot.row(k).transpose()).transpose();

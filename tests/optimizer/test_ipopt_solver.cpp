@@ -204,8 +204,9 @@ TEST(Ipopt, StallExitStopsAtAFeasiblePointWhoseObjectiveNoLongerMoves) {
   EXPECT_TRUE(stalled.succeeded());
   EXPECT_LT(stalled.iterations, strict.iterations);
   EXPECT_LE(stalled.primal_infeasibility, 1e-6);  // the stall test's feasibility bound held
-  // Five iterations of < 1e-4 relative change each: the objective is within a few 1e-4 of the strict optimum.
-  EXPECT_NEAR(stalled.objective, strict.objective, 1e-2 * std::abs(strict.objective));
+  // The stall window allows 5 × 1e-4 of relative change; a stop short of the optimum by more than that would mean
+  // the criterion fired while the objective was still falling (measured: 28 vs 33 iterations, 1e-9 apart).
+  EXPECT_NEAR(stalled.objective, strict.objective, 5e-4 * std::abs(strict.objective));
 }
 
 TEST(Ipopt, IterationLimit) {
