@@ -32,13 +32,15 @@ void BM_WbicQp(benchmark::State& state) {
 }
 BENCHMARK(BM_WbicQp)->Arg(10)->Arg(60)->Unit(benchmark::kMicrosecond);
 
-/// Landing MPC, 15 steps × 4 contacts: condensing + reduction + dual active-set solve + predicted states.
-/// range(0) = 1: warm start from the previous solve while the state moves between replanning instants.
-void BM_MpcQpCondensed(benchmark::State& state) {
+/// Landing MPC, 15 steps × 4 contacts, the whole solve (factorisation or condensing, active set, predicted states).
+/// range(0): 0 = Riccati method (default), 1 = condensed + dense solver. range(1) = 1: warm start from the previous
+/// solve while the state moves between replanning instants.
+void BM_MpcQp(benchmark::State& state) {
   MpcQpProblem problem = test::landing_problem();
   problem.friction_coefficient = 0.3;  // some friction rows active, as when braking a landing
   MpcQpSettings settings;
-  settings.warm_start = state.range(0) == 1;
+  settings.method = state.range(0) == 0 ? MpcQpMethod::Riccati : MpcQpMethod::Condensed;
+  settings.warm_start = state.range(1) == 1;
   MpcQpSolver solver(problem.dims, settings);
   const Eigen::VectorXd x0 = problem.x0;
   int k = 0, iterations = 0;
@@ -53,15 +55,15 @@ void BM_MpcQpCondensed(benchmark::State& state) {
     ++k;
   }
   state.counters["active_set_changes"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
-  state.counters["variables"] = solver.condensed_qp().H.rows();
-  state.counters["rows"] = solver.condensed_qp().C.rows();
+  state.counters["variables"] = solver.condensed_qp(problem).H.rows();
+  state.counters["rows"] = solver.condensed_qp(problem).C.rows();
 }
-BENCHMARK(BM_MpcQpCondensed)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MpcQp)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 /// The sparse alternative's unavoidable kernel: one numeric LDLᵀ of the banded KKT matrix of the multiple-shooting
 /// QP (360 primal variables: 15 × 12 states and 15 × 12 forces; 180 dynamics rows; a diagonal barrier term on the
 /// forces as an interior-point method adds each iteration). An interior-point method needs ~10–30 such
-/// factorisations plus the solves; compare with BM_MpcQpCondensed for the whole condensed solve.
+/// factorisations plus the solves; compare with BM_MpcQp for the whole active-set solve.
 void BM_MpcSparseKktFactorization(benchmark::State& state) {
   const MpcQpProblem p = test::landing_problem();
   const int nx = 12, nu = 12, N = 15;

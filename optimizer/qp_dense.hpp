@@ -99,6 +99,7 @@ class DenseQpResult {
 
  private:
   friend class DenseQpSolver;
+  friend class MpcQpSolver;  // the MPC's Riccati method reports in the same form
   int n_ = 0, m_eq_ = 0, m_in_ = 0;
   Eigen::VectorXd x_, y_eq_, z_in_;
   Eigen::VectorXi active_sides_, redundant_rows_;

@@ -1,6 +1,6 @@
 #pragma once
-/// The landing MPC's QP (paper, "Landing Model-Predictive Control"; Cheetah-Software's convex MPC), condensed onto
-/// the contact forces and solved with the dense dual active-set solver.
+/// The landing MPC's QP (paper, "Landing Model-Predictive Control"; Cheetah-Software's convex MPC) over the contact
+/// forces.
 ///
 ///   minimise   Σ_{k=0}^{N−1}  ‖x_{k+1} − x_ref,k+1‖²_Q + ‖f_k‖²_R
 ///   subject to x_{k+1} = A_k x_k + B_k f_k + d_k,  x_0 given            (LTV or LTI, any state size)
@@ -10,9 +10,14 @@
 /// f_k stacks one 3-D world-frame force (on the robot) per contact point: dim 3·contact_count. Forces of contacts that
 /// are off at a step are eliminated from the QP (Cheetah does the same), so the QP has 3 variables and 5 rows per
 /// active contact-step: 180 variables and 300 rows for 4 contacts over 15 steps.
-/// Condensing uses the O(N²) backward recursion (P_s = Q + A_sᵀP_{s+1}A_s), not the explicit block matrices, so
-/// building the Hessian costs about as much as a few iterations of the solver. docs/qp.md records why the condensed
-/// form was chosen over a sparse one (measured).
+///
+/// Two methods (docs/qp.md has the measurements that chose the default):
+/// - Riccati (default): Goldfarb–Idnani dual active set in range-space form, where every product with H⁻¹ is an
+///   unconstrained LQ solve by a Riccati recursion over the stages (O(N·nx³) to factor, O(N·nx²) per product), and
+///   each constraint row touches the 3 forces of one contact-step, so products with constraint normals are 3-term
+///   dot products. The condensed Hessian is never formed.
+/// - Condensed: the O(N²) condensing recursion (P_s = Q + A_sᵀP_{s+1}A_s) and the dense solver (optimizer/qp_dense):
+///   O((N·nu)³) per solve; kept as the reference the Riccati path is tested against.
 #include <Eigen/Core>
 #include <vector>
 
@@ -55,14 +60,21 @@ struct MpcQpSolution {
   [[nodiscard]] bool solved() const { return status == QpStatus::Solved; }
 };
 
+enum class MpcQpMethod {
+  Riccati,    ///< range-space dual active set on a Riccati factorisation (the default)
+  Condensed,  ///< condensed Hessian and the dense dual active-set solver
+};
+
 struct MpcQpSettings {
+  /// Tolerances and the iteration limit; used by both methods.
   DenseQpSettings qp;
   /// Prefer the previous solve's active friction / force-limit rows at the same (step, contact) when adding
   /// constraints. Same solution as a cold start; usually fewer iterations when successive problems are close.
   bool warm_start = true;
+  MpcQpMethod method = MpcQpMethod::Riccati;
 };
 
-/// Condenses and solves MpcQpProblems of fixed dimensions; all workspace is allocated at construction.
+/// Solves MpcQpProblems of fixed dimensions; all workspace is allocated at construction.
 class MpcQpSolver {
  public:
   explicit MpcQpSolver(const MpcQpDimensions& dims, MpcQpSettings settings = {});
@@ -70,22 +82,53 @@ class MpcQpSolver {
   /// Throws InputError naming the field when the problem's sizes or parameters are wrong.
   const MpcQpSolution& solve(const MpcQpProblem& problem);
 
-  /// The condensed QP of the last solve (variables: forces of the active contact-steps, in step-major order).
-  [[nodiscard]] DenseQpView condensed_qp() const;
-  [[nodiscard]] const DenseQpResult& qp_result() const { return qp_solver_.result(); }
+  /// The condensed QP of `problem` (variables: forces of the active contact-steps, step-major order; rows: 5 per
+  /// active contact-step). Builds it (a condensing) for tests and diagnosis; the Riccati method never needs it.
+  DenseQpView condensed_qp(const MpcQpProblem& problem);
+  /// The QP solution of the last solve in the condensed QP's variables and rows: x, multipliers, active sides.
+  [[nodiscard]] const DenseQpResult& qp_result() const;
   [[nodiscard]] const MpcQpSolution& solution() const { return solution_; }
 
  private:
+  /// One active row of the Riccati method: its contact-step, signed 3-D normal and right-hand side.
+  struct ActiveRow {
+    int row;
+    int contact_step;
+    int side;  ///< +1 lower bound, −1 upper bound
+    Eigen::Vector3d normal;
+  };
+
   void validate(const MpcQpProblem& problem) const;
+  /// Which forces and rows the QP has (contacts off are eliminated); per-stage sizes and offsets.
+  void select_contacts(const MpcQpProblem& problem);
   /// Full condensed Hessian and gradient over all N·3·contact_count forces.
   void condense(const MpcQpProblem& problem);
   /// Keeps the active contact-steps' variables and writes the friction rows.
   void reduce_and_constrain(const MpcQpProblem& problem);
+  void fill_guess();
+
+  /// Riccati factorisation of the reduced problem's Hessian; false when a stage Hessian is not positive definite.
+  bool factorize(const MpcQpProblem& problem);
+  /// out = argmin ½fᵀHf + (g_offsets − v)ᵀf: with offsets the LQ problem with x0, d and x_ref (out = −H⁻¹g, v null),
+  /// without them out = H⁻¹v for a v that is non-zero at stage last_stage only (later stages are skipped).
+  void lq_solve(const MpcQpProblem& problem, const Eigen::VectorXd* v, int last_stage, bool offsets,
+                Eigen::Ref<Eigen::VectorXd> out);
+  QpStatus riccati_active_set(const MpcQpProblem& problem, bool use_guess);
+  /// Unsigned 3-D normal of QP row `row` (friction rows: [∓1, 0, μ] / [0, ∓1, μ]; normal-force row [0, 0, 1]).
+  [[nodiscard]] Eigen::Vector3d row_normal(int row, double mu) const;
+  /// Whether `normal` at `contact_step` is a linear combination of that contact-step's active normals: rows of
+  /// different contact-steps touch disjoint variables, so this 3-D test is exact for the whole active set.
+  [[nodiscard]] bool dependent_on_active(int contact_step, const Eigen::Vector3d& normal) const;
+  void drop_active(int position);
+  void write_riccati_result(QpStatus status);
+  /// Σ‖x_k − x_ref‖²_Q of the free response (all forces zero).
+  double free_response_cost(const MpcQpProblem& problem);
   void write_solution(const MpcQpProblem& problem, QpStatus status);
 
   MpcQpDimensions dims_;
   MpcQpSettings settings_;
   int n_qp_ = 0, m_qp_ = 0;  // sizes of the last reduced QP
+  // Condensed method.
   std::vector<Eigen::MatrixXd> P_;  // [s-1] = P_s, s = 1..N: cost-to-go Hessians of the free response
   Eigen::MatrixXd Y_, Y_next_;      // nx × nu recursion workspace
   Eigen::MatrixXd PA_;              // nx × nx
@@ -94,13 +137,29 @@ class MpcQpSolver {
   Eigen::VectorXd lambda_, lambda_next_;
   Eigen::MatrixXd H_full_;          // N·nu square
   Eigen::VectorXd g_full_;
-  std::vector<int> variable_of_;    // full force index of each QP variable
-  std::vector<int> row_key_;        // (step·contact_count + contact)·5 + row of each QP inequality row
   Eigen::MatrixXd H_, A_eq_, C_;
   Eigen::VectorXd g_, b_eq_, l_, u_;
+  DenseQpSolver qp_solver_;
+  // Both methods.
+  std::vector<int> variable_of_;    // full force index of each QP variable
+  std::vector<int> row_key_;        // (step·contact_count + contact)·5 + row of each QP inequality row
+  std::vector<int> stage_size_, stage_offset_;  // QP variables of stage k and where they start
+  std::vector<int> stage_of_contact_step_;      // stage of each active contact-step
   Eigen::VectorXi previous_sides_;  // ActiveSide per (step, contact, row) of the last solve, 0 where unknown
   Eigen::VectorXi guess_;
-  DenseQpSolver qp_solver_;
+  // Riccati method: per stage k the reduced B_k and R_k, P_{k+1}B_k, the Cholesky factor of
+  // G_k = 2R_k + B_kᵀP_{k+1}B_k, the feedback K_k = −G_k⁻¹B_kᵀP_{k+1}A_k, G_k⁻¹B_kᵀ, the closed loop A_k + B_k K_k;
+  // cost-to-go Hessians P_k, k = 1..N.
+  std::vector<Eigen::MatrixXd> B_red_, R_red_, PB_, G_, K_, GBt_, A_closed_, P_stage_;
+  Eigen::MatrixXd M_, feedforward_;  // nx × nx workspace; nu × N feed-forward terms of an LQ solve
+  Eigen::VectorXd costate_, costate_sum_, state_, state_next_, stage_rhs_;
+  Eigen::VectorXd x_, y_, z_, v_;    // iterate, H⁻¹n, primal direction, unit linear term
+  Eigen::MatrixXd Y_active_, L_active_;  // H⁻¹N (n × q) and the Cholesky factor of NᵀH⁻¹N (q × q)
+  Eigen::VectorXd w_, r_, multipliers_;
+  std::vector<ActiveRow> active_;
+  Eigen::VectorXi in_active_;
+  int iterations_ = 0;
+  DenseQpResult result_;
   MpcQpSolution solution_;
 };
 

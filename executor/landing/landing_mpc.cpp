@@ -12,6 +12,9 @@ namespace {
 
 constexpr int kStateSize = 12;
 const Vec3d kGravity_W(0, 0, -9.81);
+/// Below this rotation angle J_r⁻¹'s coefficient is taken from its series (1/12 + θ²/720; the closed form
+/// cancels catastrophically near 0).
+constexpr double kSmallAngle_rad = 1e-4;
 
 }  // namespace
 
@@ -28,12 +31,14 @@ Mat3d rotation_of_roll_pitch_yaw(const Vec3d& rpy) {
       .toRotationMatrix();
 }
 
-Mat3d euler_rate_map(const Vec3d& rpy) {
-  // ω_W = E Θ̇ with E = [Rz Ry e_x, Rz e_y, e_z]; T = E⁻¹.
-  const double cp = std::cos(rpy.y()), sp = std::sin(rpy.y()), cy = std::cos(rpy.z()), sy = std::sin(rpy.z());
-  Mat3d E;
-  E << cy * cp, -sy, 0, sy * cp, cy, 0, -sp, 0, 1;
-  return E.inverse();
+Mat3d so3_right_jacobian_inverse(const Vec3d& e) {
+  // J_r⁻¹ = I + ½[e]× + c(θ)[e]×², c = (1 − (θ/2)·cot(θ/2)) / θ²; written with sin and 1 − cos it stays finite at π.
+  const double theta = e.norm();
+  const double c = theta < kSmallAngle_rad ? 1.0 / 12.0 + theta * theta / 720.0
+                                           : (1.0 - theta * std::sin(theta) / (2.0 * (1.0 - std::cos(theta)))) /
+                                                 (theta * theta);
+  const Mat3d E = skew<double>(e);
+  return Mat3d::Identity() + 0.5 * E + c * E * E;
 }
 
 LandingReference landing_reference(const std::vector<Vec3d>& foot_points_W, double com_height_at_landing_m,
@@ -70,15 +75,20 @@ const MpcQpSolution& LandingMpc::solve(const LandingMpcInput& in) {
                      std::to_string(in.contact_p_W.size()) + " and " + std::to_string(in.in_contact.size()));
   }
   const double dt = settings_.dt_s, half_dt2 = 0.5 * dt * dt;
-  const Mat3d T = euler_rate_map(in.x0.head<3>());
+  const Mat3d R0 = rotation_of_roll_pitch_yaw(in.x0.head<3>());
+  const Mat3d R_ref = rotation_of_roll_pitch_yaw(in.reference.rpy);
+  const Vec3d e0 = so3_log<double>(Mat3d(R_ref.transpose() * R0));
+  const Mat3d T = so3_right_jacobian_inverse(e0) * R0.transpose();  // ė = T ω_W
   const Mat3d I_inv = in.inertia_W.inverse();
   const Vec3d p_com = in.x0.segment<3>(3);
 
-  // x_{k+1} = A x_k + B f_k + d (exact zero-order hold of the chain of integrators).
-  MatXd A = MatXd::Identity(kStateSize, kStateSize);
+  // x_{k+1} = A x_k + B f_k + d (exact zero-order hold of the chain of integrators), the same at every step.
+  MatXd& A = problem_.A[0];
+  A.setIdentity();
   A.block<3, 3>(0, 6) = T * dt;
   A.block<3, 3>(3, 9) = Mat3d::Identity() * dt;
-  MatXd B = MatXd::Zero(kStateSize, 3 * n);
+  MatXd& B = problem_.B[0];
+  B.setZero();
   for (int i = 0; i < n; ++i) {
     const Mat3d angular = I_inv * skew<double>(Vec3d(in.contact_p_W[i] - p_com));  // ω̇ per unit force
     B.block<3, 3>(0, 3 * i) = half_dt2 * T * angular;
@@ -86,25 +96,29 @@ const MpcQpSolution& LandingMpc::solve(const LandingMpcInput& in) {
     B.block<3, 3>(6, 3 * i) = dt * angular;
     B.block<3, 3>(9, 3 * i) = (dt / mass_) * Mat3d::Identity();
   }
-  VecXd d = VecXd::Zero(kStateSize);
+  VecXd& d = problem_.d[0];
+  d.setZero();
   d.segment<3>(3) = half_dt2 * kGravity_W;
   d.segment<3>(9) = dt * kGravity_W;
 
-  Vec12d x_ref = Vec12d::Zero();
-  x_ref.head<3>() = in.reference.rpy;
+  Vec12d x_ref = Vec12d::Zero();  // e_ref = 0: the reference orientation itself
   x_ref.segment<3>(3) = in.reference.com_W;
   for (int k = 0; k < N; ++k) {
-    problem_.A[k] = A;
-    problem_.B[k] = B;
-    problem_.d[k] = d;
+    if (k > 0) {
+      problem_.A[k] = A;
+      problem_.B[k] = B;
+      problem_.d[k] = d;
+    }
     problem_.x_ref.col(k) = x_ref;
     for (int i = 0; i < n; ++i) problem_.in_contact(i, k) = in.in_contact[i];
   }
   problem_.x0 = in.x0;
+  problem_.x0.head<3>() = e0;
   const MpcQpSolution& solution = solver_.solve(problem_);
   if (solution.solved()) {
     states_ = solution.states;
     forces_ = solution.forces;
+    R_ref_ = R_ref;
     solve_time_s_ = in.time_s;
     has_prediction_ = true;
   }
@@ -117,7 +131,9 @@ Vec12d LandingMpc::predicted_state(double time_s) const {
   const double s = std::clamp((time_s - solve_time_s_) / settings_.dt_s, 0.0, static_cast<double>(N));
   const int k = std::min(static_cast<int>(s), N - 1);
   const double a = s - k;
-  return (1 - a) * states_.col(k) + a * states_.col(k + 1);
+  Vec12d x = (1 - a) * states_.col(k) + a * states_.col(k + 1);
+  x.head<3>() = roll_pitch_yaw_of(Mat3d(R_ref_ * so3_exp<double>(Vec3d(x.head<3>()))));
+  return x;
 }
 
 Mat3X<double> LandingMpc::predicted_forces(double time_s) const {

@@ -67,7 +67,8 @@ TEST(LandingMpc, PullsTheCoMAndOrientationToTheReference) {
   // Over 1.5 s the 1.5 m/s fall is absorbed and the CoM brought within 1 cm of the reference.
   EXPECT_LT((com_end - in.reference.com_W).norm(), 0.01) << com_end.transpose();
   EXPECT_LT(sol.states.col(N).segment<3>(9).norm(), 0.05);
-  EXPECT_LT((sol.states.col(N).head<3>() - in.reference.rpy).norm(), 0.02);
+  EXPECT_LT(sol.states.col(N).head<3>().norm(), 0.02);  // orientation error to the reference
+  EXPECT_LT((mpc.predicted_state(in.time_s + N * settings.dt_s).head<3>() - in.reference.rpy).norm(), 0.02);
   EXPECT_LT(sol.states.col(N).segment<3>(6).norm(), 0.05);
   // The error shrinks: it is smaller at the end than at the start (a pull, not a drift).
   EXPECT_LT((com_end - in.reference.com_W).norm(), 0.5 * (in.x0.segment<3>(3) - in.reference.com_W).norm());
@@ -82,9 +83,15 @@ TEST(LandingMpc, PredictionIsSampledInTime) {
   in.time_s = 2.0;
   const MpcQpSolution& sol = mpc.solve(in);
   ASSERT_TRUE(mpc.has_prediction());
-  EXPECT_LT((mpc.predicted_state(2.0) - sol.states.col(0)).norm(), 1e-12);
-  EXPECT_LT((mpc.predicted_state(2.15) - 0.5 * (sol.states.col(1) + sol.states.col(2))).norm(), 1e-12);
-  EXPECT_LT((mpc.predicted_state(99.0) - sol.states.col(settings.horizon)).norm(), 1e-12);
+  // Positions and velocities straight from the solution; the orientation converted from the error coordinates.
+  EXPECT_LT((mpc.predicted_state(2.0) - in.x0).norm(), 1e-12);
+  EXPECT_LT((mpc.predicted_state(2.15).tail<9>() - 0.5 * (sol.states.col(1) + sol.states.col(2)).tail(9)).norm(),
+            1e-12);
+  const Mat3d R_ref = rotation_of_roll_pitch_yaw(in.reference.rpy);
+  const Vec3d e_mid = 0.5 * (sol.states.col(1) + sol.states.col(2)).head<3>();
+  EXPECT_LT((mpc.predicted_state(2.15).head<3>() - roll_pitch_yaw_of(Mat3d(R_ref * so3_exp<double>(e_mid)))).norm(),
+            1e-12);
+  EXPECT_LT((mpc.predicted_state(99.0).tail<9>() - sol.states.col(settings.horizon).tail(9)).norm(), 1e-12);
   EXPECT_LT((mpc.predicted_forces(2.15).reshaped() - sol.forces.col(1)).norm(), 1e-12);
 }
 
@@ -111,16 +118,20 @@ TEST(LandingMpc, ReferenceFollowsThePaper) {
   EXPECT_NEAR(landing_reference(foot_points(), 0.6, Vec3d(0, -1.0, 0), settings).rpy.y(), -0.8, 1e-12);
 }
 
-TEST(LandingMpc, EulerHelpersAreConsistent) {
+TEST(LandingMpc, OrientationHelpersAreConsistent) {
   const Vec3d rpy(0.2, -0.4, 1.1);
   EXPECT_LT((roll_pitch_yaw_of(rotation_of_roll_pitch_yaw(rpy)) - rpy).norm(), 1e-12);
-  // T maps ω to Θ̇: finite difference of Θ along R(t) = exp([ω]× t) R0.
+  // J_r⁻¹(e) R₀ᵀ maps ω_W to ė for e = log(R_refᵀR): central difference along R(t) = exp([ω]× t) R₀, at a small,
+  // a large and a near-π error (where the closed form has to stay finite).
   const Vec3d omega(0.3, -0.7, 0.5);
   const double h = 1e-6;
-  const Mat3d R0 = rotation_of_roll_pitch_yaw(rpy);
-  const Vec3d rate = (roll_pitch_yaw_of(so3_exp<double>(Vec3d(omega * h)) * R0) -
-                      roll_pitch_yaw_of(so3_exp<double>(Vec3d(-omega * h)) * R0)) / (2 * h);
-  EXPECT_LT((rate - euler_rate_map(rpy) * omega).norm(), 1e-7);  // central difference, O(h²) + round-off/h
+  const Mat3d R_ref = rotation_of_roll_pitch_yaw(Vec3d(0.05, -0.1, 0.3));
+  for (const Vec3d& e0 : {Vec3d(1e-6, 0, 0), Vec3d(0.4, -1.2, 0.3), Vec3d(0, 3.1, 0)}) {
+    const Mat3d R0 = R_ref * so3_exp<double>(e0);
+    auto error_at = [&](double t) { return so3_log<double>(Mat3d(R_ref.transpose() * so3_exp<double>(Vec3d(omega * t)) * R0)); };
+    const Vec3d rate = (error_at(h) - error_at(-h)) / (2 * h);
+    EXPECT_LT((rate - so3_right_jacobian_inverse(e0) * R0.transpose() * omega).norm(), 1e-7) << e0.transpose();
+  }
 }
 
 TEST(LandingMpc, RejectsWrongContactCount) {

@@ -2,6 +2,8 @@
 // friction and force limits, contact schedules, warm start, input errors.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "models/error.hpp"
 #include "optimizer/qp_mpc.hpp"
 #include "tests/qp/ipopt_qp_oracle.hpp"
@@ -96,7 +98,7 @@ TEST(MpcQp, RecursiveCondensingMatchesExplicitBlockMatrices) {
   MpcQpSolver solver(p.dims);
   (void)solver.solve(p);
   const DenseQp expected = explicit_condensed_qp(p);
-  const DenseQpView ours = solver.condensed_qp();
+  const DenseQpView ours = solver.condensed_qp(p);
   ASSERT_EQ(ours.H.rows(), expected.H.rows());
   const Eigen::MatrixXd H_lower = ours.H.triangularView<Eigen::Lower>();
   const Eigen::MatrixXd H_expected_lower = expected.H.triangularView<Eigen::Lower>();
@@ -137,7 +139,7 @@ TEST(MpcQp, LandingAgreesWithIpoptWithFrictionActive) {
   MpcQpSolver solver(p.dims);
   const MpcQpSolution& s = solver.solve(p);
   expect_matches_ipopt(p, s);
-  EXPECT_LE(kkt_residual(solver.condensed_qp(), solver.qp_result()), kKktTolerance);
+  EXPECT_LE(kkt_residual(solver.condensed_qp(p), solver.qp_result()), kKktTolerance);
   expect_states_follow_model(p, s);
   // Friction rows (4 of every 5) are active somewhere, and no force leaves its pyramid.
   const auto sides = solver.qp_result().active_sides();
@@ -162,7 +164,7 @@ TEST(MpcQp, ForceLimitActiveAgreesWithIpopt) {
   MpcQpSolver solver(p.dims);
   const MpcQpSolution& s = solver.solve(p);
   expect_matches_ipopt(p, s);
-  EXPECT_LE(kkt_residual(solver.condensed_qp(), solver.qp_result()), kKktTolerance);
+  EXPECT_LE(kkt_residual(solver.condensed_qp(p), solver.qp_result()), kKktTolerance);
   EXPECT_NEAR(s.forces.row(2).maxCoeff(), 80.0, 1e-9 * 80.0);
 }
 
@@ -173,7 +175,7 @@ TEST(MpcQp, ContactsSwitchedOffCarryNoForce) {
   MpcQpSolver solver(p.dims);
   const MpcQpSolution& s = solver.solve(p);
   ASSERT_TRUE(s.solved());
-  EXPECT_EQ(solver.condensed_qp().H.rows(), 3 * (4 * 15 - 10 - 3));
+  EXPECT_EQ(solver.condensed_qp(p).H.rows(), 3 * (4 * 15 - 10 - 3));
   for (int k = 0; k < 15; ++k) {
     for (int i = 0; i < 4; ++i) {
       if (!p.in_contact(i, k)) {
@@ -217,7 +219,76 @@ TEST(MpcQp, WarmStartGivesTheSameSolution) {
   EXPECT_LE((w.forces - c.forces).lpNorm<Eigen::Infinity>(), 1e-8 * (1.0 + c.forces.cwiseAbs().maxCoeff()));
   EXPECT_LE(w.iterations, c.iterations);
   EXPECT_GT(first_iterations, 0);
-  EXPECT_LE(kkt_residual(warm.condensed_qp(), warm.qp_result()), kKktTolerance);
+  EXPECT_LE(kkt_residual(warm.condensed_qp(p), warm.qp_result()), kKktTolerance);
+}
+
+/// The Riccati method against the condensed dense solver and Ipopt on random LTV problems with random contact
+/// schedules, friction and force limits (many rows active, contacts off, stages with no contact at all).
+TEST(MpcQp, RiccatiMethodAgreesWithCondensedAndIpoptOnRandomProblems) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  MpcQpSettings condensed_settings;
+  condensed_settings.method = MpcQpMethod::Condensed;
+  for (int trial = 0; trial < 6; ++trial) {
+    SCOPED_TRACE(trial);
+    MpcQpProblem p = landing_problem();
+    for (int k = 0; k < p.dims.horizon; ++k) {
+      p.A[k](0, 1) = 0.05 * unit(rng);
+      p.B[k] += 0.002 * Eigen::MatrixXd::NullaryExpr(12, 12, [&] { return unit(rng); });
+      for (int i = 0; i < 4; ++i) p.in_contact(i, k) = unit(rng) > -0.6;
+    }
+    p.in_contact.col(trial).setConstant(false);  // one step in flight
+    p.x0.segment<3>(test::kVel) += Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    p.x0.segment<3>(test::kOmega) += 2.0 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
+    p.friction_coefficient = 0.2 + 0.3 * (1.0 + unit(rng));
+    p.max_normal_force_N = 120.0 + 100.0 * (1.0 + unit(rng));
+    MpcQpSolver riccati(p.dims);
+    MpcQpSolver condensed(p.dims, condensed_settings);
+    const MpcQpSolution& r = riccati.solve(p);
+    const MpcQpSolution& c = condensed.solve(p);
+    ASSERT_TRUE(r.solved()) << to_string(r.status);
+    ASSERT_TRUE(c.solved()) << to_string(c.status);
+    EXPECT_LE((r.forces - c.forces).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + c.forces.cwiseAbs().maxCoeff()));
+    EXPECT_LE(kkt_residual(riccati.condensed_qp(p), riccati.qp_result()), kKktTolerance);
+    EXPECT_NEAR(riccati.qp_result().objective, condensed.qp_result().objective,
+                1e-8 * (1.0 + std::abs(condensed.qp_result().objective)));
+    expect_matches_ipopt(p, r);
+    expect_states_follow_model(p, r);
+  }
+}
+
+/// Degenerate rows: μ = 0 makes each pair of friction rows opposite (f_x = f_y = 0 exactly), f_z,max = 0 puts every
+/// force at the pyramid's apex where all five rows meet in three variables.
+TEST(MpcQp, DependentRowsAtTheApexAndZeroFriction) {
+  MpcQpProblem p = landing_problem();
+  p.friction_coefficient = 0.0;
+  MpcQpSolver solver(p.dims);
+  const MpcQpSolution& s = solver.solve(p);
+  expect_matches_ipopt(p, s);
+  EXPECT_LE(kkt_residual(solver.condensed_qp(p), solver.qp_result()), kKktTolerance);
+  EXPECT_LE(s.forces.row(0).cwiseAbs().maxCoeff(), 1e-9);
+  p = landing_problem();
+  p.max_normal_force_N = 0.0;
+  const MpcQpSolution& zero = solver.solve(p);
+  ASSERT_TRUE(zero.solved()) << to_string(zero.status);
+  EXPECT_LE(zero.forces.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LE(kkt_residual(solver.condensed_qp(p), solver.qp_result()), kKktTolerance);
+}
+
+/// Failures are reported, not returned as forces: the iteration limit, and non-finite data.
+TEST(MpcQp, RiccatiMethodReportsFailures) {
+  MpcQpProblem p = landing_problem();
+  p.friction_coefficient = 0.2;
+  MpcQpSettings settings;
+  settings.qp.max_iterations = 1;
+  MpcQpSolver limited(p.dims, settings);
+  EXPECT_EQ(limited.solve(p).status, QpStatus::MaxIterations);
+  MpcQpSolver solver(p.dims);
+  p.B[4](9, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(solver.solve(p).status, QpStatus::NumericalError);
+  p = landing_problem();
+  p.R = -p.R;  // not positive definite: the stage Hessians are not either
+  EXPECT_EQ(solver.solve(p).status, QpStatus::NumericalError);
 }
 
 TEST(MpcQp, WrongShapesAndParametersThrowNamingTheField) {
