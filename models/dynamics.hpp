@@ -6,6 +6,7 @@
 ///   forward_kinematics(model, data, q, v);      // placements, velocities, bias accelerations
 ///   rnea(model, data, q, v, a);                 // data.tau (dim nv), gravity included
 ///   crba(model, data, q);                       // data.M (dim nv × nv), rotors included
+///   crba_and_nonlinear_effects(model, data, q, v);  // data.M and data.nle from one kinematics pass
 ///   aba(model, data, q, v, tau);                // data.ddq (dim nv)
 ///   centroidal_momentum_matrix(model, data, q); // data.A_G (6 × nv), data.I_G, data.com, data.J_com
 #include <vector>
@@ -31,6 +32,7 @@ struct Data {
   // Workspaces.
   std::vector<Vec6<S>> a, f, a_rotor, f_rotor;
   std::vector<Inertia<S>> I_body, I_rotor;  ///< model inertias cast to S
+  std::vector<Inertia<S>> I_rotor_parent;   ///< rotor inertia in its parent's coordinates (constant)
   std::vector<Inertia<S>> I_composite;
   std::vector<Mat6<S>> IA;
   std::vector<Vec6<S>> pA, U, U_rotor, U_total, c, c_rotor;
@@ -94,6 +96,11 @@ const VecX<S>& nonlinear_effects(const Model& model, Data<S>& data, const VecX<S
 /// Joint-space mass matrix M(q) with rotors (composite rigid body algorithm). Writes data.M.
 template <class S>
 const MatX<S>& crba(const Model& model, Data<S>& data, const VecX<S>& q);
+/// crba and nonlinear_effects in one pass: the placements at q once, the composite inertias, and the body velocities
+/// inside the RNEA recursion. Writes data.M and data.nle (equal to theirs up to rounding) and leaves the placements
+/// and body velocities of forward_kinematics(q, v) in data (not the bias accelerations or the rotors' terms).
+template <class S>
+void crba_and_nonlinear_effects(const Model& model, Data<S>& data, const VecX<S>& q, const VecX<S>& v);
 /// Forward dynamics with rotors (articulated body algorithm): q̈ from τ (dim nv; the first 6 entries are a wrench on
 /// the base, usually zero). Writes data.ddq.
 template <class S>

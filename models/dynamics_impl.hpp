@@ -132,8 +132,77 @@ void composite_inertias(const Model& model, Data<S>& data) {
   for (int i = nb - 1; i >= 1; --i) {
     const int p = model.parent[i];
     data.I_composite[p] += data.I_composite[i].transformed_to_parent(data.X_up[i]);
-    data.I_composite[p] += data.I_rotor[i].transformed_to_parent(data.X_rotor[i]);
+    data.I_composite[p] += data.I_rotor_parent[i];
   }
+}
+
+/// data.M from the placements (X_up) by the composite-rigid-body recursion.
+template <class S>
+void mass_matrix_from_placements(const Model& model, Data<S>& data) {
+  composite_inertias(model, data);
+  MatX<S>& M = data.M;
+  M.template topLeftCorner<6, 6>() = data.I_composite[0].matrix();
+  for (int i = 1; i < model.n_bodies; ++i) {
+    const int col = Model::v_index(i - 1);
+    const S N = S(model.drive[i - 1].gear_ratio);
+    const Vec6<S> F = data.I_composite[i] * revolute_motion<S>(model.axis[i], S(1));
+    const Vec6<S> F_rotor = data.I_rotor[i] * revolute_motion<S>(model.axis[i], N);
+    M(col, col) = axial(model.axis[i], F) + N * axial(model.axis[i], F_rotor);
+    Vec6<S> F_up = data.X_up[i].apply_transpose(F) + data.X_rotor[i].apply_transpose(F_rotor);
+    int k = model.parent[i];
+    for (; k > 0; k = model.parent[k]) {
+      const int row = Model::v_index(k - 1);
+      M(row, col) = axial(model.axis[k], F_up);
+      M(col, row) = M(row, col);
+      F_up = data.X_up[k].apply_transpose(F_up);
+    }
+    M.template block<6, 1>(0, col) = F_up;
+    M.template block<1, 6>(col, 0) = F_up.transpose();
+  }
+}
+
+/// Body velocities (data.v) and data.nle = C(q, v) v + g(q) by the RNEA recursions with q̈ = 0, from the placements.
+/// The rotors enter through their rotational inertia alone (models/model.hpp: no mass of their own, centred on the
+/// axis), so only their angular velocity, acceleration and moment are formed.
+template <class S>
+void velocities_and_nonlinear_effects(const Model& model, Data<S>& data, const VecX<S>& v) {
+  const int nb = model.n_bodies;
+  data.v[0] = v.template head<6>();
+  Vec6<S> a0 = Vec6<S>::Zero();
+  a0.template tail<3>() = -(data.X_world[0].E * model.gravity.template cast<S>());
+  data.a[0] = a0;
+  data.f[0] = data.I_body[0] * a0 + cross_force<S>(data.v[0], data.I_body[0] * data.v[0]);
+  for (int i = 1; i < nb; ++i) {
+    const int p = model.parent[i];
+    const Inertia<S>& I_rotor = data.I_rotor[i];
+    AAKD_DEMAND(I_rotor.mass == S(0) && I_rotor.h.isZero(), "a rotor with mass or an offset centre");
+    const Vec3<S> s_qd = model.axis[i].template cast<S>() * v[Model::v_index(i - 1)];
+    const Vec3<S> s_qd_rotor = S(model.drive[i - 1].gear_ratio) * s_qd;
+    Vec6<S>& v_i = data.v[i];
+    v_i = data.X_up[i].apply(data.v[p]);
+    v_i.template head<3>() += s_qd;
+    // a_i = X_up a_p + v_i ×m (S q̇), the joint's velocity-product term (q̈ = 0).
+    Vec6<S>& a_i = data.a[i];
+    a_i = data.X_up[i].apply(data.a[p]);
+    a_i.template head<3>() += Vec3<S>(ang(v_i)).cross(s_qd);
+    a_i.template tail<3>() += Vec3<S>(lin(v_i)).cross(s_qd);
+    data.f[i] = data.I_body[i] * a_i + cross_force<S>(v_i, data.I_body[i] * v_i);
+    const Mat3<S>& E_rotor = data.X_rotor[i].E;
+    const Vec3<S> w_rotor = E_rotor * ang(data.v[p]) + s_qd_rotor;
+    const Vec3<S> alpha_rotor = E_rotor * ang(data.a[p]) + w_rotor.cross(s_qd_rotor);
+    const Mat3<S>& J_rotor = I_rotor.I_O;
+    data.f_rotor[i].template head<3>() = J_rotor * alpha_rotor + w_rotor.cross(Vec3<S>(J_rotor * w_rotor));
+  }
+  for (int i = nb - 1; i >= 1; --i) {
+    const int p = model.parent[i];
+    const S N = S(model.drive[i - 1].gear_ratio);
+    const Vec3<S> n_rotor = data.f_rotor[i].template head<3>();
+    data.nle[Model::v_index(i - 1)] =
+        axial(model.axis[i], data.f[i]) + N * model.axis[i].template cast<S>().dot(n_rotor);
+    data.f[p] += data.X_up[i].apply_transpose(data.f[i]);
+    data.f[p].template head<3>() += data.X_rotor[i].E.transpose() * n_rotor;
+  }
+  data.nle.template head<6>() = data.f[0];
 }
 
 }  // namespace detail
@@ -151,6 +220,8 @@ Data<S>::Data(const Model& model) {
     I_body[i] = model.inertia[i].template cast<S>();
     I_rotor[i] = model.rotor_inertia[i].template cast<S>();
   }
+  I_rotor_parent.resize(nb);
+  for (int i = 0; i < nb; ++i) I_rotor_parent[i] = I_rotor[i].transformed_to_parent(X_rotor[i]);
   const Vec6<S> zero6 = Vec6<S>::Zero();
   v.assign(nb, zero6);
   a_bias.assign(nb, zero6);
@@ -293,27 +364,19 @@ const VecX<S>& nonlinear_effects(const Model& model, Data<S>& data, const VecX<S
 template <class S>
 const MatX<S>& crba(const Model& model, Data<S>& data, const VecX<S>& q) {
   forward_kinematics(model, data, q);
-  detail::composite_inertias(model, data);
-  MatX<S>& M = data.M;
-  M.template topLeftCorner<6, 6>() = data.I_composite[0].matrix();
-  for (int i = 1; i < model.n_bodies; ++i) {
-    const int col = Model::v_index(i - 1);
-    const S N = S(model.drive[i - 1].gear_ratio);
-    const Vec6<S> F = data.I_composite[i] * detail::revolute_motion<S>(model.axis[i], S(1));
-    const Vec6<S> F_rotor = data.I_rotor[i] * detail::revolute_motion<S>(model.axis[i], N);
-    M(col, col) = detail::axial(model.axis[i], F) + N * detail::axial(model.axis[i], F_rotor);
-    Vec6<S> F_up = data.X_up[i].apply_transpose(F) + data.X_rotor[i].apply_transpose(F_rotor);
-    int k = model.parent[i];
-    for (; k > 0; k = model.parent[k]) {
-      const int row = Model::v_index(k - 1);
-      M(row, col) = detail::axial(model.axis[k], F_up);
-      M(col, row) = M(row, col);
-      F_up = data.X_up[k].apply_transpose(F_up);
-    }
-    M.template block<6, 1>(0, col) = F_up;
-    M.template block<1, 6>(col, 0) = F_up.transpose();
-  }
-  return M;
+  detail::mass_matrix_from_placements(model, data);
+  return data.M;
+}
+
+// flatten: the spatial-algebra helpers are inlined into the three recursions (GCC otherwise leaves spatial(),
+// apply_transpose() and the cross products as calls; measured: the pass about 10 % faster).
+template <class S>
+[[gnu::flatten]] void crba_and_nonlinear_effects(const Model& model, Data<S>& data, const VecX<S>& q,
+                                                 const VecX<S>& v) {
+  detail::check_sizes<S>(model, q, &v, nullptr);
+  forward_kinematics(model, data, q);
+  detail::mass_matrix_from_placements(model, data);
+  detail::velocities_and_nonlinear_effects(model, data, v);
 }
 
 template <class S>
@@ -421,6 +484,7 @@ extern template void forward_kinematics(const Model&, Data<double>&, const VecXd
 extern template void forward_kinematics(const Model&, Data<double>&, const VecXd&, const VecXd&);
 extern template const VecXd& rnea(const Model&, Data<double>&, const VecXd&, const VecXd&, const VecXd&);
 extern template const MatXd& crba(const Model&, Data<double>&, const VecXd&);
+extern template void crba_and_nonlinear_effects(const Model&, Data<double>&, const VecXd&, const VecXd&);
 extern template const VecXd& aba(const Model&, Data<double>&, const VecXd&, const VecXd&, const VecXd&);
 extern template void centroidal_momentum_matrix(const Model&, Data<double>&, const VecXd&);
 extern template void centroidal_dynamics(const Model&, Data<double>&, const VecXd&, const VecXd&);

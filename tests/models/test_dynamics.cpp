@@ -57,6 +57,23 @@ TEST_P(Dynamics, MassMatrixColumnsEqualRnea) {
   }
 }
 
+TEST_P(Dynamics, FusedMassMatrixAndBiasEqualCrbaAndRnea) {
+  // One kinematics pass for both, the rotors through their rotational inertia alone: equal to rounding.
+  constexpr double kRoundingTol = 1e-12;
+  Case c = random_case(GetParam());
+  Data<double> reference(c.model), fused(c.model);
+  const MatXd M = crba(c.model, reference, c.q);
+  const VecXd nle = nonlinear_effects(c.model, reference, c.q, c.v);
+  crba_and_nonlinear_effects(c.model, fused, c.q, c.v);
+  EXPECT_LE((fused.M - M).norm(), kRoundingTol * (1 + M.norm()));
+  EXPECT_LE((fused.nle - nle).norm(), kRoundingTol * (1 + nle.norm()));
+  // The placements and body velocities at (q, v) are left in data, as forward_kinematics(q, v) leaves them.
+  for (int i = 0; i < c.model.n_bodies; ++i) {
+    EXPECT_LE((fused.v[i] - reference.v[i]).norm(), kRoundingTol * (1 + reference.v[i].norm())) << "body " << i;
+    EXPECT_EQ(fused.X_world[i].r, reference.X_world[i].r) << "body " << i;
+  }
+}
+
 TEST_P(Dynamics, RneaInvertsAba) {
   Case c = random_case(GetParam());
   Data<double> data(c.model);
