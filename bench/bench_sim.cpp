@@ -1,9 +1,10 @@
 // Simulator throughput on the shipped humanoid (models/robots/mit_humanoid.urdf, 16 joints, rotors on) at 1 kHz:
-// standing (joint PD holding the neutral pose, the 4 foot contacts loaded) and flying (no contact), with every
-// actuator effect on (envelope, droop, friction, stops). Beside it, MuJoCo 2.2.2's mj_step on the same URDF in the
-// same binary: flying with constraints off, standing on a plane with a sphere at each of our contact points,
-// elliptic friction cones, the same 1 ms step and the same PD law applied as qfrc_applied. Results in
-// docs/simulator.md. Counter "x_realtime" is simulated seconds per wall second.
+// standing (joint PD holding the neutral pose, the 4 foot contacts loaded), standing on 8 foot contacts (the same
+// robot with two more points per foot, as the issue's benchmark asks) and flying (no contact), with every actuator
+// effect on (envelope, droop, friction, stops). Beside it, MuJoCo 2.2.2's mj_step on the same URDF in the same
+// binary: flying with constraints off, standing on a plane with a sphere at each of our contact points, elliptic
+// friction cones, the same 1 ms step and the same PD law applied as qfrc_applied. Results in docs/simulator.md and
+// docs/benchmarks.md. Counter "x_realtime" is simulated seconds per wall second.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -35,14 +36,40 @@ constexpr int kResetSteps = 500;
 /// MuJoCo's standing robot restarts from its settled state (with its solver warm start) this often: its soft
 /// contacts let the PD-held neutral pose tip over in pitch within a second or two (ours stays upright indefinitely).
 constexpr int kMujocoStandingResetSteps = 200;
+/// The 8-contact feet: two extra points per foot halfway between toe and heel, this far to either side of the sole's
+/// centre line (foot y axis), at the sole's height.
+constexpr double kSoleHalfWidth_m = 0.03;
 
 const std::string& urdf_path() {
   static const std::string path = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
   return path;
 }
 
+/// The model with two more foot points per foot (kSoleHalfWidth_m), after the existing foot contacts.
+Model with_eight_foot_contacts(Model model) {
+  std::vector<ContactPoint> sides;
+  for (int toe : model.foot_contacts()) {
+    for (int heel : model.foot_contacts()) {
+      const ContactPoint& a = model.contacts[toe];
+      const ContactPoint& b = model.contacts[heel];
+      if (a.foot != b.foot || a.p_B.x() <= b.p_B.x()) continue;  // one (toe, heel) pair per foot
+      for (const double side : {-1.0, 1.0}) {
+        ContactPoint c = a;
+        c.name = a.foot + (side > 0 ? "_sole_left" : "_sole_right");
+        c.p_B = 0.5 * (a.p_B + b.p_B) + Vec3d(0, side * kSoleHalfWidth_m, 0);
+        sides.push_back(c);
+      }
+    }
+  }
+  const auto first_collision = std::find_if(model.contacts.begin(), model.contacts.end(),
+                                            [](const ContactPoint& c) { return c.role != ContactRole::Foot; });
+  model.contacts.insert(first_collision, sides.begin(), sides.end());
+  return model;
+}
+
 struct Setup {
   Model model = load_model(urdf_path());
+  Model model8 = with_eight_foot_contacts(model);
   ActuatorSet actuators = load_actuator_file(default_actuator_file(urdf_path()));
   VecXd q_standing;
   std::vector<JointCommand> hold;
@@ -71,14 +98,14 @@ void report_rate(benchmark::State& state) {
                                                     benchmark::Counter::kIsRate);
 }
 
-void run_ours(benchmark::State& state, bool flying) {
+void run_ours(benchmark::State& state, bool flying, const Model& model) {
   const Setup& s = setup();
   SimConfig config;
   config.time_step_s = kTimeStep_s;
-  Simulator sim(s.model, s.actuators, config);
+  Simulator sim(model, s.actuators, config);
   VecXd q = s.q_standing;
   if (flying) q[2] += kFlightHeight_m;
-  const VecXd v0 = VecXd::Zero(s.model.nv);
+  const VecXd v0 = VecXd::Zero(model.nv);
   sim.reset(q, v0);
   for (int k = 0; k < kSettleSteps && !flying; ++k) sim.step(s.hold);
   const VecXd q_start = sim.q(), v_start = sim.v();
@@ -100,26 +127,36 @@ void run_ours(benchmark::State& state, bool flying) {
   report_rate(state);
 }
 
-void BM_OursStanding(benchmark::State& state) { run_ours(state, false); }
-void BM_OursFlying(benchmark::State& state) { run_ours(state, true); }
+void BM_OursStanding(benchmark::State& state) { run_ours(state, false, setup().model); }
+void BM_OursStanding8(benchmark::State& state) { run_ours(state, false, setup().model8); }
+void BM_OursFlying(benchmark::State& state) { run_ours(state, true, setup().model); }
 BENCHMARK(BM_OursStanding);
+BENCHMARK(BM_OursStanding8);
 BENCHMARK(BM_OursFlying);
 
 #ifdef AAKD_BENCH_WITH_MUJOCO
 
-/// Adds a floor plane and a sphere at each of our contact points to the MJCF MuJoCo saved from the URDF.
+/// Adds a floor plane and a sphere at each of our contact points to the MJCF MuJoCo saved from the URDF: in the
+/// point's own (URDF link) body, or for a point that is no link (the extra sole points) in its body at p_B.
 std::string with_floor_and_contact_spheres(std::string xml, const Model& model) {
   const std::string floor =
       "<geom name=\"floor\" type=\"plane\" size=\"0 0 1\" contype=\"1\" conaffinity=\"0\" friction=\"0.8 0 0\"/>";
   xml.insert(xml.find('>', xml.find("<worldbody")) + 1, floor);
-  const std::string sphere = "<geom type=\"sphere\" size=\"0.005\" mass=\"0\" contype=\"0\" conaffinity=\"1\"/>";
-  for (const ContactPoint& c : model.contacts) {
-    const std::regex body("<body name=\"" + c.name + "\"([^>]*?)(/?)>");
+  auto sphere = [](const Vec3d& p) {
+    return "<geom type=\"sphere\" size=\"0.005\" pos=\"" + std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+           std::to_string(p.z()) + "\" mass=\"0\" contype=\"0\" conaffinity=\"1\"/>";
+  };
+  auto add_to_body = [&](const std::string& name, const std::string& geom) {
+    const std::regex body("<body name=\"" + name + "\"([^>]*?)(/?)>");
     std::smatch m;
-    if (!std::regex_search(xml, m, body)) continue;
-    const std::string replacement = "<body name=\"" + c.name + "\"" + m[1].str() + ">" + sphere +
+    if (!std::regex_search(xml, m, body)) return false;
+    const std::string replacement = "<body name=\"" + name + "\"" + m[1].str() + ">" + geom +
                                     (m[2].str() == "/" ? "</body>" : "");
     xml.replace(m.position(0), m.length(0), replacement);
+    return true;
+  };
+  for (const ContactPoint& c : model.contacts) {
+    if (!add_to_body(c.name, sphere(Vec3d::Zero()))) add_to_body(model.body_names[c.body], sphere(c.p_B));
   }
   return xml;
 }
@@ -141,8 +178,9 @@ struct MujocoSim {
   }
 };
 
-/// `contacts`: a floor and contact spheres, constraints on; otherwise the oracle's model (constraints off).
-void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
+/// `contacts`: a floor and a sphere at each contact point of `contact_model`, constraints on; otherwise the oracle's
+/// model (constraints off).
+void load_mujoco(MujocoSim& sim, bool contacts, const Model& contact_model, std::string& error) {
   const Setup& s = setup();
   const Model model = testing::without_rotors(s.model);
   testing::MujocoModel base(model, urdf_path());
@@ -155,7 +193,7 @@ void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
   }
   std::string xml = read_text_file(dir + "_saved.xml");
   std::filesystem::remove(dir + "_saved.xml");
-  if (contacts) xml = with_floor_and_contact_spheres(xml, s.model);
+  if (contacts) xml = with_floor_and_contact_spheres(xml, contact_model);
   write_file_atomically(dir + ".xml", xml);
   sim.m = mj_loadXML((dir + ".xml").c_str(), nullptr, message, sizeof message);
   std::filesystem::remove(dir + ".xml");
@@ -192,10 +230,10 @@ void load_mujoco(MujocoSim& sim, bool contacts, std::string& error) {
   if (!contacts) sim.d->qpos[base_q + 2] += kFlightHeight_m;
 }
 
-void run_mujoco(benchmark::State& state, bool contacts) {
+void run_mujoco(benchmark::State& state, bool contacts, const Model& contact_model) {
   MujocoSim sim;
   std::string error;
-  load_mujoco(sim, contacts, error);
+  load_mujoco(sim, contacts, contact_model, error);
   if (!error.empty()) {
     state.SkipWithError(error.c_str());
     return;
@@ -208,7 +246,7 @@ void run_mujoco(benchmark::State& state, bool contacts) {
   const std::vector<double> qvel_start(sim.d->qvel, sim.d->qvel + sim.m->nv);
   const std::vector<double> warm_start(sim.d->qacc_warmstart, sim.d->qacc_warmstart + sim.m->nv);
   const int reset_every = contacts ? kMujocoStandingResetSteps : kResetSteps;
-  long long steps = 0;
+  long long steps = 0, contacts_seen = 0;
   for (auto _ : state) {
     if (steps % reset_every == 0) {
       state.PauseTiming();
@@ -220,16 +258,19 @@ void run_mujoco(benchmark::State& state, bool contacts) {
     }
     sim.pd();
     mj_step(sim.m, sim.d);
+    contacts_seen += sim.d->ncon;
     ++steps;
   }
-  state.counters["active_contacts"] = sim.d->ncon;
+  state.counters["active_contacts"] = static_cast<double>(contacts_seen) / std::max(1LL, steps);
   state.counters["base_z"] = sim.d->qpos[sim.base_q + 2];
   report_rate(state);
 }
 
-void BM_MujocoStanding(benchmark::State& state) { run_mujoco(state, true); }
-void BM_MujocoFlying(benchmark::State& state) { run_mujoco(state, false); }
+void BM_MujocoStanding(benchmark::State& state) { run_mujoco(state, true, setup().model); }
+void BM_MujocoStanding8(benchmark::State& state) { run_mujoco(state, true, setup().model8); }
+void BM_MujocoFlying(benchmark::State& state) { run_mujoco(state, false, setup().model); }
 BENCHMARK(BM_MujocoStanding);
+BENCHMARK(BM_MujocoStanding8);
 BENCHMARK(BM_MujocoFlying);
 
 #endif

@@ -13,6 +13,10 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 /// Largest speed (rad/s) at which a stop pushes a joint back out of its limit.
 constexpr double kMaxStopCorrectionSpeed_radps = 2.0;
+/// The envelope the motors follow: the gearbox's torque, friction applied separately as a constraint row.
+constexpr EnvelopeOptions kEnvelopeOptions{.friction = false};
+/// Base dofs: their rows of Y = L⁻ᵀJᵀ are dense (every row moves the floating base).
+constexpr int kBaseDofs = TreeCholesky::kBase;
 
 /// Target normal velocity of a contact or stop row with signed gap `gap` (> 0: apart, < 0: penetrating).
 /// Apart: the gap may close within the step but not more (speculative contact, no tunnelling at any speed).
@@ -28,8 +32,9 @@ double gap_target_velocity(double gap, double dt, double slop, double rate, doub
 Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig config)
     : model_(model),
       config_(std::move(config)),
-      actuators_(actuators, EnvelopeOptions{.friction = false}),
-      data_(model) {
+      actuators_(actuators, kEnvelopeOptions),
+      data_(model),
+      factor_(tree_cholesky(model)) {
   AAKD_DEMAND(config_.time_step_s > 0, "time step must be > 0");
   const int n = model_.n_joints;
   coulomb_Nm_ = VecXd::Zero(n);
@@ -53,7 +58,9 @@ Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig
     if (model_.contacts[c].role == ContactRole::Foot || config_.contact.collision_points) contact_points_.push_back(c);
   }
   const int nc = static_cast<int>(model_.contacts.size());
-  zero_nv_ = VecXd::Zero(model_.nv);
+  memo_lo_.resize(n);
+  memo_hi_.resize(n);
+  rows_at_dof_.resize(model_.nv);
   tau_ = VecXd::Zero(model_.nv);
   v_free_ = VecXd::Zero(model_.nv);
   v_next_ = VecXd::Zero(model_.nv);
@@ -89,6 +96,37 @@ void Simulator::reset(const VecXd& q, const VecXd& v, double time_s) {
   warm_upper_.setZero();
 }
 
+double Simulator::MotorTorqueMemo::operator()(const MotorParams& motor, double current) {
+  if (current != i_q) {
+    i_q = current;
+    torque_Nm = motor_torque(motor, current, 0);
+  }
+  return torque_Nm;
+}
+
+// module_torque_limits without field weakening or friction (kEnvelopeOptions), seen through the belt, with the motor
+// torque memoised: the same arithmetic on the same numbers, so the same bounds to the bit (tests/sim compares them).
+TorqueInterval Simulator::envelope(int j, double qd) {
+  const size_t a = actuator_index_[j];
+  const MotorModule& module = actuators_.module(a);
+  const double belt = actuators_.belt_ratio(a);
+  const double omega_out = qd * belt;
+  const CurrentInterval iq = admissible_q_current(module.motor, 0, omega_out * module.gearbox.ratio, bus_voltage_,
+                                                  kEnvelopeOptions.voltage_model);
+  TorqueInterval out;
+  out.controllable = !iq.empty();
+  double lo = 0, hi = 0;
+  if (out.controllable) {
+    const GearboxParams& g = module.gearbox;
+    lo = gearbox_output_torque(memo_lo_[j](module.motor, iq.lo), omega_out, g.ratio, g.efficiency);
+    hi = gearbox_output_torque(memo_hi_[j](module.motor, iq.hi), omega_out, g.ratio, g.efficiency);
+  }
+  const double limit = module.gearbox.max_torque_Nm;
+  out.min = std::clamp(lo, -limit, limit) * belt;
+  out.max = std::clamp(hi, -limit, limit) * belt;
+  return out;
+}
+
 void Simulator::apply_actuators(std::span<const JointCommand> commands) {
   const int n = model_.n_joints;
   AAKD_DEMAND(static_cast<int>(commands.size()) == n, "step: expected one command per joint");
@@ -100,7 +138,7 @@ void Simulator::apply_actuators(std::span<const JointCommand> commands) {
     const double request = driver_torque(commands[j], q, qd);
     double lo = -kInfinity, hi = kInfinity;
     if (settings.torque_speed_limits) {
-      const TorqueInterval limits = actuators_.torque_limits(actuator_index_[j], qd, bus_voltage_);
+      const TorqueInterval limits = envelope(j, qd);
       lo = limits.min;
       hi = limits.max;
     }
@@ -172,11 +210,15 @@ void Simulator::build_constraints() {
   const int ns = static_cast<int>(row_joint_.size());
   problem_.resize(nc, ns);
   const int m = problem_.rows();
-  if (J_.rows() != m) {
-    J_.resize(m, model_.nv);
+  if (J_.rows() != 3 * nc) J_.resize(3 * nc, model_.nv);
+  if (target_.size() != m) {
+    Y_.resize(model_.nv, m);
     target_.resize(m);
     lambda_.resize(m);
+    row_leaf_.resize(m);
+    for (std::vector<int>& rows : rows_at_dof_) rows.reserve(m);
   }
+  row_dof_.resize(ns);
   for (int k = 0; k < nc; ++k) {
     const int c = row_contact_[k];
     const ContactPoint& point = model_.contacts[c];
@@ -195,26 +237,23 @@ void Simulator::build_constraints() {
   for (int s = 0; s < ns; ++s) {
     const auto [j, kind] = row_joint_[s];
     const int r = 3 * nc + s;
-    J_.row(r).setZero();
+    row_dof_[s] = {Model::v_index(j), kind == JointRow::UpperStop ? -1.0 : 1.0};
     const double q = q_[Model::q_index(j)];
     const JointLimits& limit = model_.limits[j];
     switch (kind) {
       case JointRow::Friction:
-        J_(r, Model::v_index(j)) = 1;
         target_[r] = 0;
         problem_.lo[s] = -coulomb_Nm_[j] * dt;
         problem_.hi[s] = coulomb_Nm_[j] * dt;
         lambda_[r] = warm_friction_[j];
         break;
       case JointRow::LowerStop:
-        J_(r, Model::v_index(j)) = 1;
         target_[r] = gap_target_velocity(q - limit.lower, dt, 0, cs.correction_rate, kMaxStopCorrectionSpeed_radps);
         problem_.lo[s] = 0;
         problem_.hi[s] = kInfinity;
         lambda_[r] = warm_lower_[j];
         break;
       case JointRow::UpperStop:
-        J_(r, Model::v_index(j)) = -1;
         target_[r] = gap_target_velocity(limit.upper - q, dt, 0, cs.correction_rate, kMaxStopCorrectionSpeed_radps);
         problem_.lo[s] = 0;
         problem_.hi[s] = kInfinity;
@@ -226,36 +265,71 @@ void Simulator::build_constraints() {
   report_.constraint_rows = m;
 }
 
+void Simulator::assemble_delassus() {
+  const int nv = model_.nv;
+  const int nc3 = 3 * problem_.n_contacts;
+  const int m = problem_.rows();
+  // Y = L⁻ᵀJᵀ column by column: a row's Jacobian lives on its leaf dof (the contact's body's joint, or the joint of
+  // a joint row, which is ±e_leaf) and the leaf's ancestors, and L⁻ᵀ keeps the column there.
+  for (int r = 0; r < nc3; ++r) {
+    const int body = model_.contacts[row_contact_[r / 3]].body;
+    row_leaf_[r] = body > 0 ? Model::v_index(body - 1) : kBaseDofs - 1;
+    Y_.col(r) = J_.row(r).transpose();
+    solve_Lt_path(factor_, Y_.col(r).data(), row_leaf_[r]);
+  }
+  for (int s = 0; s < problem_.n_scalar; ++s) {
+    const auto [dof, sign] = row_dof_[s];
+    row_leaf_[nc3 + s] = dof;
+    Y_.col(nc3 + s).setZero();
+    Y_(dof, nc3 + s) = sign;
+    solve_Lt_path(factor_, Y_.col(nc3 + s).data(), dof);
+  }
+  // G = YᵀY. The base's rows couple every pair: one dense rank-6 product. Below the base a column is nonzero only on
+  // its branch, so the rest is summed dof by dof over the few rows that reach it (lower triangle, then mirrored).
+  MatXd& G = problem_.G;
+  G.setZero();
+  G.selfadjointView<Eigen::Lower>().rankUpdate(Y_.topRows<kBaseDofs>().transpose());
+  for (int i = kBaseDofs; i < nv; ++i) rows_at_dof_[i].clear();
+  for (int r = 0; r < m; ++r) {
+    for (int i = row_leaf_[r]; i >= kBaseDofs; i = factor_.parent[i]) rows_at_dof_[i].push_back(r);
+  }
+  for (int i = kBaseDofs; i < nv; ++i) {
+    const std::vector<int>& rows = rows_at_dof_[i];
+    for (size_t a = 0; a < rows.size(); ++a) {
+      const double y_a = Y_(i, rows[a]);
+      for (size_t b = 0; b <= a; ++b) G(rows[a], rows[b]) += y_a * Y_(i, rows[b]);
+    }
+  }
+  G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
+  // b = J v_free − target.
+  problem_.b.head(nc3).noalias() = J_ * v_free_;
+  for (int s = 0; s < problem_.n_scalar; ++s) problem_.b[nc3 + s] = row_dof_[s].second * v_free_[row_dof_[s].first];
+  problem_.b -= target_;
+}
+
 void Simulator::step(std::span<const JointCommand> commands) {
   const double dt = config_.time_step_s;
   apply_actuators(commands);
 
-  // Dynamics: M and its factor, then C v + g (rnea with q̈ = 0 also leaves the kinematics at (q, v) in data_).
-  crba(model_, data_, q_);
-  llt_.compute(data_.M);
-  AAKD_DEMAND(llt_.info() == Eigen::Success, "mass matrix is not positive definite");
-  rnea(model_, data_, q_, v_, zero_nv_);
+  // Dynamics: M, C v + g and the kinematics at (q, v) in one pass; M = LᵀL; v_free = v + dt M⁻¹(τ − C v − g).
+  crba_and_nonlinear_effects(model_, data_, q_, v_);
+  AAKD_DEMAND(factorize(factor_, data_.M), "mass matrix is not positive definite");
   // In place, so that the step allocates nothing while the number of constraint rows stays the same.
-  tau_ -= data_.tau;
-  llt_.solveInPlace(tau_);
+  tau_ -= data_.nle;
+  solve_Lt(factor_, tau_.data());
+  solve_L(factor_, tau_.data());
   v_free_ = v_ + dt * tau_;
 
   build_constraints();
   const int m = problem_.rows();
   v_next_ = v_free_;
   if (m > 0) {
-    // G = J M⁻¹ Jᵀ = (L⁻¹Jᵀ)ᵀ (L⁻¹Jᵀ): one triangular solve with m right-hand sides and a symmetric product.
-    L_inv_Jt_ = J_.transpose();
-    llt_.matrixL().solveInPlace(L_inv_Jt_);
-    problem_.G.setZero();
-    problem_.G.selfadjointView<Eigen::Lower>().rankUpdate(L_inv_Jt_.transpose());
-    problem_.G.triangularView<Eigen::StrictlyUpper>() = problem_.G.transpose();
-    problem_.b.noalias() = J_ * v_free_;
-    problem_.b -= target_;
+    assemble_delassus();
     report_.solver = solve_pgs(problem_, PgsSettings{config_.contact.max_iterations, config_.contact.tolerance_Ns},
                                lambda_);
-    dv_.noalias() = J_.transpose() * lambda_;
-    llt_.solveInPlace(dv_);
+    // M⁻¹Jᵀλ = L⁻¹(Yλ).
+    dv_.noalias() = Y_ * lambda_;
+    solve_L(factor_, dv_.data());
     v_next_ += dv_;
   } else {
     report_.solver = PgsResult{0, 0, true};

@@ -10,19 +10,21 @@
 ///
 /// One step (semi-implicit Euler on the configuration manifold):
 ///   1. drivers: τ_req = τ_ff + Kp(q_des − q) + Kd(q̇_des − q̇); motors: τ_m = clamp(τ_req, envelope(q̇, V_bus));
-///   2. M (CRBA, rotors included) and its Cholesky factor, C v + g (RNEA), v_free = v + dt M⁻¹(τ − C v − g);
+///   2. M (CRBA, rotors included) and C v + g (RNEA) from one kinematics pass, M = LᵀL with the tree's sparsity
+///      (executor/sim/tree_cholesky.hpp), v_free = v + dt M⁻¹(τ − C v − g);
 ///   3. constraint rows: contact points near a surface, joint stops near a limit, joint Coulomb friction;
-///      Delassus G = J M⁻¹ Jᵀ; impulses λ by projected Gauss–Seidel (executor/sim/contact_solver.hpp);
+///      Delassus G = J M⁻¹ Jᵀ = YᵀY with Y = L⁻ᵀJᵀ; impulses λ by projected Gauss–Seidel
+///      (executor/sim/contact_solver.hpp);
 ///   4. v⁺ = v_free + M⁻¹ Jᵀ λ;  q⁺ = integrate(q, v⁺ dt);
 ///   5. bus voltage for the next step from the motors' power (the paper's droop law).
+#include <limits>
 #include <span>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 #include "executor/controller.hpp"
 #include "executor/sim/contact_solver.hpp"
 #include "executor/sim/sim_config.hpp"
+#include "executor/sim/tree_cholesky.hpp"
 #include "models/actuators.hpp"
 #include "models/dynamics.hpp"
 
@@ -75,9 +77,21 @@ class Simulator {
   double kinetic_energy();
 
  private:
+  /// Joint j's torque-speed envelope at speed qd and the current bus voltage (torque_limits of actuators_).
+  TorqueInterval envelope(int j, double qd);
   void apply_actuators(std::span<const JointCommand> commands);
   void build_constraints();
+  /// problem_.G and problem_.b from the rows build_constraints chose.
+  void assemble_delassus();
   void update_battery();
+
+  /// The saturated motor torque at one q-axis current, remembered: below the voltage-limited speed the current limit
+  /// bounds i_q, so the same two currents recur step after step and the saturation law's logs and exps are skipped.
+  struct MotorTorqueMemo {
+    double i_q = std::numeric_limits<double>::quiet_NaN();  ///< NaN: nothing remembered (equals no current)
+    double torque_Nm = 0;
+    double operator()(const MotorParams& motor, double current);
+  };
 
   const Model& model_;
   SimConfig config_;
@@ -85,6 +99,7 @@ class Simulator {
   std::vector<size_t> actuator_index_;   ///< model joint j → JointActuatorModel index
   VecXd coulomb_Nm_, viscous_Nms_;       ///< dim n: joint-side friction of each drive
   std::vector<int> contact_points_;
+  std::vector<MotorTorqueMemo> memo_lo_, memo_hi_;  ///< per joint: motor torque at the envelope's two currents
 
   // State.
   VecXd q_, v_;
@@ -93,11 +108,13 @@ class Simulator {
 
   // Workspaces (preallocated; resized only when the number of constraint rows changes).
   Data<double> data_;
-  Eigen::LLT<MatXd> llt_;
-  VecXd zero_nv_, tau_, v_free_, v_next_, dv_;
+  TreeCholesky factor_;  ///< M = LᵀL
+  VecXd tau_, v_free_, v_next_, dv_;
   Mat3X<double> J_point_;
-  MatXd J_;        ///< rows × nv constraint Jacobian
-  MatXd L_inv_Jt_; ///< L⁻¹ Jᵀ (M = L Lᵀ), nv × rows
+  MatXd J_;        ///< 3 × contacts rows × nv: the contact rows of the constraint Jacobian (joint rows are ±e_k)
+  MatXd Y_;        ///< L⁻ᵀ Jᵀ, nv × rows
+  std::vector<int> row_leaf_;                  ///< per row: the deepest dof its Jacobian row reaches
+  std::vector<std::vector<int>> rows_at_dof_;  ///< per dof below the base: the rows whose column of Y reaches it
   VecXd target_;   ///< rows: wanted constraint velocity
   VecXd lambda_;
   ConstraintProblem problem_;
@@ -106,6 +123,7 @@ class Simulator {
   std::vector<Mat3d> row_frame_;        ///< per contact block: columns n, t1, t2 (world)
   enum class JointRow { Friction, LowerStop, UpperStop };
   std::vector<std::pair<int, JointRow>> row_joint_;  ///< per scalar row: joint and kind
+  std::vector<std::pair<int, double>> row_dof_;      ///< per scalar row: its Jacobian row is sign · e_dof
   std::vector<Vec3d> warm_contact_;     ///< per model contact: impulse (n, t1, t2) of the last step
   VecXd warm_friction_, warm_lower_, warm_upper_;  ///< per joint
   std::vector<double> qd_actuator_, tau_actuator_order_;  ///< actuator-order buffers for the battery model

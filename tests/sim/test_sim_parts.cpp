@@ -1,5 +1,5 @@
-// The simulator's parts on their own: terrain geometry and parsing, the PGS contact solver, the config file,
-// sensors (noise, bias, latency, seeding).
+// The simulator's parts on their own: terrain geometry and parsing, the PGS contact solver, the tree-sparse mass
+// matrix factorisation, the config file, sensors (noise, bias, latency, seeding).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -9,9 +9,12 @@
 #include "executor/sim/sensors.hpp"
 #include "executor/sim/sim_config.hpp"
 #include "executor/sim/simulator.hpp"
+#include "executor/sim/tree_cholesky.hpp"
+#include "models/dynamics.hpp"
 #include "models/terrain.hpp"
 #include "models/yaml.hpp"
 #include "sim_test_models.hpp"
+#include "tests/support/random_model.hpp"
 
 namespace aakd {
 namespace {
@@ -140,6 +143,47 @@ TEST(ContactSolver, AnisotropicBlockFrictionOpposesTheSlip) {
 }
 
 // ---- config ----
+
+// ---- tree-sparse factorisation ----
+
+/// M = LᵀL: L⁻¹L⁻ᵀ must be M⁻¹ (against a dense LDLᵀ), and the path solve must equal the dense one on vectors that
+/// live on a leaf's path (a point Jacobian's row, a unit vector).
+void expect_tree_cholesky_solves(const Model& model, unsigned seed) {
+  // M's condition number here is below 1e6: solves agree to 1e-16 · 1e6 with a margin.
+  constexpr double kSolveTol = 1e-9;
+  std::mt19937 rng(seed);
+  Data<double> data(model);
+  const VecXd q = random_configuration(model, rng);
+  const MatXd M = crba(model, data, q);
+  TreeCholesky f = tree_cholesky(model);
+  ASSERT_TRUE(factorize(f, M));
+  const VecXd x = testing::random_vector(model.nv, rng);
+  VecXd y = x;
+  solve_Lt(f, y.data());
+  EXPECT_NEAR(y.squaredNorm(), x.dot(M.ldlt().solve(x)), kSolveTol * x.squaredNorm() * M.inverse().norm());
+  solve_L(f, y.data());
+  const VecXd expected = M.ldlt().solve(x);
+  EXPECT_LT((y - expected).norm(), kSolveTol * expected.norm());
+  Mat3X<double> J(3, model.nv);
+  const int leaf_body = model.n_bodies - 1;
+  point_jacobian(model, data, leaf_body, Vec3d(0.1, -0.2, 0.3), J);
+  for (int k = 0; k < model.nv; ++k) {
+    const int leaf = k < TreeCholesky::kBase ? leaf_body + TreeCholesky::kBase - 1 : k;
+    VecXd row = k < TreeCholesky::kBase ? VecXd(J.row(k % 3).transpose()) : VecXd::Unit(model.nv, k);
+    VecXd dense = row;
+    solve_Lt(f, dense.data());
+    solve_Lt_path(f, row.data(), leaf);
+    EXPECT_EQ(row, dense) << "leaf " << leaf;
+  }
+  // Not positive definite: refused.
+  EXPECT_FALSE(factorize(f, -M));
+}
+
+TEST(TreeCholesky, SolvesEqualDenseOnTheHumanoidAndRandomTrees) {
+  expect_tree_cholesky_solves(testing::humanoid(), 1);
+  for (unsigned seed : {1u, 2u, 3u}) expect_tree_cholesky_solves(testing::random_model(9, seed), seed);
+  expect_tree_cholesky_solves(testing::random_model(7, 4, true, true), 4);  // a chain: one run per dof
+}
 
 TEST(SimConfig, DefaultsAndStrictParsing) {
   const YamlFile file = parse_yaml_text(

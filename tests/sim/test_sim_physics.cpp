@@ -165,6 +165,7 @@ TEST(Simulator, FreeFlightConservesEnergyAndMomentum) {
 /// Every joint driven as hard as it goes (τ_ff far beyond any limit) in free flight, droop on or off.
 struct HardDrive {
   std::vector<StepReport> reports;
+  std::vector<VecXd> v_before;  ///< per step: the velocity it started from
   VecXd final_v;
 };
 
@@ -184,6 +185,7 @@ HardDrive drive_every_joint_hard(bool droop, double duration) {
   HardDrive out;
   const int steps = static_cast<int>(std::lround(duration / sim.time_step()));
   for (int k = 0; k < steps; ++k) {
+    out.v_before.push_back(sim.v());
     sim.step(cmd);
     out.reports.push_back(sim.report());
   }
@@ -202,6 +204,18 @@ TEST(Simulator, TorqueSpeedEnvelopeAndBatteryDroopLimitAHardDrivenJoint) {
   const size_t knee_actuator = envelope.index_of("right_knee");
   const double v_open = humanoid_actuators().battery.open_circuit_voltage_V;
   double min_voltage = v_open;
+  for (const HardDrive* drive : {&with_droop, &stiff_bus}) {
+    // The simulator's memoised envelope is the actuator model's to the bit, from stall to beyond the voltage limit.
+    for (size_t k = 0; k < drive->reports.size(); ++k) {
+      const StepReport& r = drive->reports[k];
+      for (int j = 0; j < model.n_joints; ++j) {
+        const TorqueInterval t = envelope.torque_limits(envelope.index_of(model.joint_names[j]),
+                                                        drive->v_before[k][Model::v_index(j)], r.bus_voltage_V);
+        EXPECT_EQ(r.tau_min[j], t.min) << model.joint_names[j] << " step " << k;
+        EXPECT_EQ(r.tau_max[j], t.max) << model.joint_names[j] << " step " << k;
+      }
+    }
+  }
   for (const StepReport& r : with_droop.reports) {
     // The motor gives exactly the envelope's bound (the request is 10 kN·m).
     EXPECT_LT(std::abs(r.tau_motor[knee]), std::abs(r.tau_request[knee]));
