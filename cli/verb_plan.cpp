@@ -41,7 +41,12 @@ int run_plan(const PlanOptions& options) {
     std::cerr << fmt::format("{:>5} {:>14} {:>11} {:>11} {:>9}\n", "iter", "objective", "inf_pr", "inf_du",
                              "elapsed");
   }
+  int solves_started = 0;
   const ProgressCallback progress = [&](const IterationProgress& p) {
+    if (p.iteration == 0 && ++solves_started > 1 && !options.quiet) {
+      std::cerr << fmt::format("-- refinement round {}: torque model re-expanded about the last solution\n",
+                               solves_started - 1);
+    }
     if (!options.quiet) {
       std::cerr << fmt::format("{:>5} {:>14.6e} {:>11.3e} {:>11.3e} {:>8.2f}s{}\n", p.iteration, p.objective,
                                p.primal_infeasibility, p.dual_infeasibility, p.elapsed_s,
@@ -72,6 +77,8 @@ int run_plan(const PlanOptions& options) {
                           {"solve_time_s", result.solve.wall_time_s},
                           {"objective", result.solve.objective},
                           {"primal_infeasibility", result.solve.primal_infeasibility},
+                          {"refinement_rounds", result.refinement_rounds},
+                          {"torque_model_error_Nm", result.torque_model_error_Nm},
                           {"worst_constraint", {{"set", result.solve.worst.constraint_set},
                                                 {"row", result.solve.worst.row},
                                                 {"knot", result.solve.worst.knot},
@@ -82,6 +89,10 @@ int run_plan(const PlanOptions& options) {
     std::cout << fmt::format("{}: {} ({}), {} iterations, {:.3f} s, objective {:.6g}\n", spec.name,
                              ok ? "solved" : "FAILED", result.solve.ipopt_status, result.solve.iterations,
                              result.solve.wall_time_s, result.solve.objective);
+    if (ok && spec.planner == PlannerKind::AAKD) {
+      std::cout << fmt::format("AAKD torque model within {:.2f} N·m of the exact inverse dynamics after {} refinement "
+                               "round(s)\n", result.torque_model_error_Nm, result.refinement_rounds);
+    }
     if (ok) {
       std::cout << fmt::format("wrote {} ({} samples)\n", output, result.trajectory.samples());
     } else {

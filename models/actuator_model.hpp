@@ -176,6 +176,10 @@ enum class RegenPolicy {
   kDissipate,      ///< a brake resistor dumps it: the battery sees at most zero power
 };
 
+/// The paper's η in P = Σ q̇τ/η ("estimated from stator resistance"): the validator's, the planner's and the
+/// simulator's default.
+inline constexpr double kDefaultMotorEfficiency = 0.9;
+
 /// Bus power (W) from per-joint mechanical powers q̇ᵢτᵢ: motoring joints draw q̇τ/η, braking joints return q̇τ·η
 /// (the paper's q̇τ/η applied to regeneration would return more than the mechanical power). Joints share the bus,
 /// so braking joints feed motoring ones before anything reaches the battery.

@@ -150,7 +150,7 @@ ConstraintSet::ConstraintSet(std::string name, int num_rows) : Term(std::move(na
 }
 
 void ConstraintSet::hessian(const VariableValues&, Eigen::Ref<const Eigen::VectorXd>, BlockSet&) const {
-  demand(!provides_hessian(), [&] {
+  demand(hessian_blocks().entries().empty(), [&] {  // a zero Hessian needs no override
     return "constraint '" + name() + "' declares Hessian blocks but does not override hessian()";
   });
 }
@@ -201,7 +201,7 @@ void KnotConstraint::knot_bounds(int, Eigen::Ref<Eigen::VectorXd> lower, Eigen::
 }
 
 void KnotConstraint::knot_hessian(int, const VariableValues&, Eigen::Ref<const Eigen::VectorXd>, BlockSet&) const {
-  demand(!provides_hessian(), [&] {
+  demand(hessian_blocks().entries().empty(), [&] {  // a zero Hessian needs no override
     return "knot constraint '" + name() + "' declares Hessian blocks but does not override knot_hessian()";
   });
 }

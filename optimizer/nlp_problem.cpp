@@ -142,6 +142,14 @@ Eigen::VectorXd Problem::initial_point() const {
   return x;
 }
 
+void Problem::set_initial_point(const Eigen::VectorXd& x) {
+  demand(x.size() == num_variables_, [&] {
+    return "set_initial_point: expected " + std::to_string(num_variables_) + " values, got " + std::to_string(x.size());
+  });
+  for (std::size_t i = 0; i < variable_sets_.size(); ++i)
+    variable_sets_[i].initial = x.segment(variable_offsets_[i], variable_sets_[i].initial.size());
+}
+
 void Problem::constraint_bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const {
   for (std::size_t c = 0; c < constraints_.size(); ++c) {
     const int rows = constraints_[c]->num_rows();

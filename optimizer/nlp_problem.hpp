@@ -59,6 +59,8 @@ class Problem {
   // Assembled NLP (dimensions: n = num_variables(), m = num_constraints()).
   void variable_bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const;
   Eigen::VectorXd initial_point() const;
+  /// Replaces the variable sets' initial values (a warm start from an earlier solution); dim num_variables().
+  void set_initial_point(const Eigen::VectorXd& x);
   void constraint_bounds(Eigen::Ref<Eigen::VectorXd> lower, Eigen::Ref<Eigen::VectorXd> upper) const;
   double objective(const double* x) const;
   void objective_gradient(const double* x, Eigen::Ref<Eigen::VectorXd> gradient);

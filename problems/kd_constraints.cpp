@@ -1,6 +1,7 @@
 #include "problems/kd_constraints.hpp"
 
 #include <algorithm>
+#include <type_traits>
 
 #include "models/dynamics.hpp"
 #include "problems/jet_jacobian.hpp"
@@ -13,6 +14,41 @@ constexpr int k3 = 3;
 
 int nv(const KdContext& c) { return c.model->nv; }
 int nc3(const KdContext& c) { return 3 * c.n_contacts(); }
+
+/// Declares the lower triangle of the n × n diagonal block at (i0, i0) of a Hessian block.
+void declare_lower(SparseBlock& block, int i0, int n) {
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j <= i; ++j) block.declare(i0 + i, i0 + j);
+}
+/// Adds the lower triangle of the symmetric H to the block at (i0, i0).
+void add_lower(SparseBlock& block, int i0, const MatXd& H) {
+  for (int i = 0; i < H.rows(); ++i)
+    for (int j = 0; j <= i; ++j) block.at(i0 + i, i0 + j) += H(i, j);
+}
+/// Adds the dense M to the block at (row0, col0).
+void add_dense(SparseBlock& block, int row0, int col0, const MatXd& M) {
+  for (int i = 0; i < M.rows(); ++i)
+    for (int j = 0; j < M.cols(); ++j) block.at(row0 + i, col0 + j) += M(i, j);
+}
+
+/// Dynamics workspaces, one per scalar type, built once per term: a Data<T> allocates O(nv²) (its mass matrix), which
+/// dominated the derivative evaluations when built per call. Evaluations may reuse them from const methods: a term is
+/// evaluated by one solve at a time (the Ipopt adapter serialises solves) and never re-entrantly.
+class Workspaces {
+ public:
+  explicit Workspaces(const Model& model) : value_(model), jacobian_(model), hessian_(model) {}
+  template <class T>
+  Data<T>& get() const {
+    if constexpr (std::is_same_v<T, double>) return value_;
+    else if constexpr (std::is_same_v<T, ChunkJet>) return jacobian_;
+    else return hessian_;
+  }
+
+ private:
+  mutable Data<double> value_;
+  mutable Data<ChunkJet> jacobian_;
+  mutable Data<HessianJet> hessian_;
+};
 
 // ---------------------------------------------------------------------------------------------------------------
 /// m r̈ = Σ f + m g and ḣ = Σ (c_i − r) × f_i at every knot (the linear rows divided by m: units of m/s²).
@@ -31,6 +67,9 @@ class CentroidalDynamics final : public KnotConstraint {
         f.declare_diagonal(0, 3 * (nc * k + i), 3);
         f.declare_dense(3, 3 * (nc * k + i), 3, 3);
         c.declare_dense(3, 3 * (nc * k + i), 3, 3);
+        // The moment rows are bilinear: ∂²/∂f∂c and ∂²/∂f∂r.
+        declare_hessian(ctx.vars.contact_f, ctx.vars.contact_p).declare_dense(3 * (nc * k + i), 3 * (nc * k + i), 3, 3);
+        declare_hessian(ctx.vars.contact_f, ctx.vars.com).declare_dense(3 * (nc * k + i), 3 * k, 3, 3);
       }
     }
   }
@@ -70,6 +109,17 @@ class CentroidalDynamics final : public KnotConstraint {
     }
     com.set_block(3, 3 * k, d_com);
   }
+  void knot_hessian(int k, const VariableValues&, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
+    // μᵀ(c − r) × f = fᵀ(μ × (c − r)): ∂²/∂f∂c = [μ]×, ∂²/∂f∂r = −[μ]×; the rows carry −(c − r) × f.
+    const Mat3d mu_cross = skew<double>(Vec3d(lambda.tail<3>()));
+    const int nc = ctx_.n_contacts();
+    SparseBlock& fc = H(ctx_.vars.contact_f, ctx_.vars.contact_p);
+    SparseBlock& fr = H(ctx_.vars.contact_f, ctx_.vars.com);
+    for (int i = 0; i < nc; ++i) {
+      add_dense(fc, 3 * (nc * k + i), 3 * (nc * k + i), -mu_cross);
+      add_dense(fr, 3 * (nc * k + i), 3 * k, mu_cross);
+    }
+  }
 
  private:
   KdContext ctx_;
@@ -81,7 +131,9 @@ class CentroidalDynamics final : public KnotConstraint {
 class KinematicAgreement final : public KnotConstraint {
  public:
   explicit KinematicAgreement(const KdContext& ctx)
-      : KnotConstraint("kinematic_agreement", ctx.plan->num_knots, 3 + 3 * ctx.n_contacts() + 3), ctx_(ctx) {
+      : KnotConstraint("kinematic_agreement", ctx.plan->num_knots, 3 + 3 * ctx.n_contacts() + 3),
+        ctx_(ctx),
+        workspaces_(*ctx.model) {
     const int rows = rows_per_knot();
     const int h_row = rows - 3;
     for (int k = 0; k < num_knots(); ++k) {
@@ -90,6 +142,8 @@ class KinematicAgreement final : public KnotConstraint {
       knot_rows(ctx.vars.com, k).declare_diagonal(0, 3 * k, 3);
       knot_rows(ctx.vars.contact_p, k).declare_diagonal(3, nc3(ctx) * k, nc3(ctx));
       knot_rows(ctx.vars.h, k).declare_diagonal(h_row, 3 * k, 3);
+      declare_lower(declare_hessian(ctx.vars.q, ctx.vars.q), nv(ctx) * k, nv(ctx));
+      declare_hessian(ctx.vars.v, ctx.vars.q).declare_dense(nv(ctx) * k, nv(ctx) * k, nv(ctx), nv(ctx));
     }
   }
 
@@ -99,7 +153,7 @@ class KinematicAgreement final : public KnotConstraint {
   VecX<T> kinematics(int k, const VecX<T>& x_q, const VecXd& v) const {
     const Model& m = *ctx_.model;
     const VecX<T> q = chart_configuration<T>(m, ctx_.plan->q_ref[k], x_q);
-    Data<T> data(m);
+    Data<T>& data = workspaces_.get<T>();
     centroidal_momentum_matrix(m, data, q);
     VecX<T> out(rows_per_knot());
     out.template head<3>() = data.com;
@@ -129,7 +183,7 @@ class KinematicAgreement final : public KnotConstraint {
     jet_jacobian([&]<class T>(const VecX<T>& xq) { return kinematics<T>(k, xq, v); }, x_q, value, d_q);
     J(ctx_.vars.q).set_block(0, nv(ctx_) * k, MatXd(-d_q));
     // ∂(A_CAM v)/∂v = A_CAM(q).
-    Data<double> data(m);
+    Data<double>& data = workspaces_.get<double>();
     centroidal_momentum_matrix(m, data, chart_configuration<double>(m, ctx_.plan->q_ref[k], x_q));
     const int h_row = rows_per_knot() - 3;
     J(ctx_.vars.v).set_block(h_row, nv(ctx_) * k, MatXd(-data.A_G.topRows<3>()));
@@ -141,8 +195,37 @@ class KinematicAgreement final : public KnotConstraint {
     for (int a = 0; a < nc3(ctx_); ++a) cp.at(3 + a, nc3(ctx_) * k + a) = 1;
   }
 
+  void knot_hessian(int k, const VariableValues& x, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
+    const Model& m = *ctx_.model;
+    const int n = nv(ctx_);
+    const VecXd x_q = x[ctx_.vars.q].segment(n * k, n);
+    const VecXd v = x[ctx_.vars.v].segment(n * k, n);
+    // g = (centroidal variables) − kinematics(q, v): Σλ∇²g = −Σλ∇²kinematics; it is linear in v.
+    // The base position enters linearly (the CoM and points translate with it, h is about the CoM).
+    HessianInputs inputs;
+    for (int i = 0; i < n; ++i) {
+      if (i < 3 || i >= 6) inputs.nonlinear.push_back(i);
+    }
+    const MatXd H_qq = jet_weighted_hessian([&]<class T>(const VecX<T>& xq) { return kinematics<T>(k, xq, v); },
+                                            x_q, -lambda, inputs);
+    add_lower(H(ctx_.vars.q, ctx_.vars.q), n * k, H_qq);
+    // ∂²(−λ_hᵀ A_CAM(q) v)/∂v∂q = −∂(A_CAM(q)ᵀ λ_h)/∂q.
+    const Vec3d lambda_h = lambda.tail<3>();
+    VecXd value;
+    MatXd d_q;
+    jet_jacobian(
+        [&]<class T>(const VecX<T>& xq) {
+          Data<T>& data = workspaces_.get<T>();
+          centroidal_momentum_matrix(m, data, chart_configuration<T>(m, ctx_.plan->q_ref[k], xq));
+          return VecX<T>(data.A_G.template topRows<3>().transpose() * lambda_h.cast<T>());
+        },
+        x_q, value, d_q);
+    add_dense(H(ctx_.vars.v, ctx_.vars.q), n * k, n * k, -d_q);
+  }
+
  private:
   KdContext ctx_;
+  Workspaces workspaces_;
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -178,6 +261,14 @@ class Integration final : public KnotConstraint {
       v.declare_diagonal(9, nv(ctx) * k, 3);
       v.declare_dense(12, nv(ctx) * k + 3, 3, 3);
       v.declare_diagonal(15, nv(ctx) * k + 6, n);
+      // The base rows are nonlinear in [δθ_{k−1}, δθ_k] and bilinear in (δθ_k, v_B,k).
+      SparseBlock& qq = declare_hessian(ctx.vars.q, ctx.vars.q);
+      declare_lower(qq, nv(ctx) * (k - 1), 3);
+      declare_lower(qq, nv(ctx) * k, 3);
+      qq.declare_dense(nv(ctx) * k, nv(ctx) * (k - 1), 3, 3);
+      SparseBlock& vq = declare_hessian(ctx.vars.v, ctx.vars.q);
+      vq.declare_dense(nv(ctx) * k + 3, nv(ctx) * (k - 1), 3, 3);
+      vq.declare_dense(nv(ctx) * k + 3, nv(ctx) * k, 3, 3);
     }
   }
 
@@ -249,6 +340,24 @@ class Integration final : public KnotConstraint {
       q.at(15 + a, nv(ctx_) * (k - 1) + 6 + a) = -1;
       v.at(15 + a, nv(ctx_) * k + 6 + a) = -dt;
     }
+  }
+
+  void knot_hessian(int j, const VariableValues& x, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
+    const int k = j + 1, n = nv(ctx_);
+    // Rows 9–11 carry log(R_{k−1}ᵀ R_k), rows 12–14 carry −dt R_k v_B,k.
+    VecXd w(6);
+    w << lambda.segment<3>(9), -ctx_.plan->dt * lambda.segment<3>(12);
+    const HessianInputs inputs{{0, 1, 2, 3, 4, 5}, {6, 7, 8}};
+    const MatXd H_local = jet_weighted_hessian([&]<class T>(const VecX<T>& local) { return base_motion<T>(k, local); },
+                                               local_inputs(k, x), w, inputs);
+    // Local inputs [δθ_{k−1}, δθ_k, v_B,k]; the v_B block is zero (the rows are linear in v).
+    SparseBlock& qq = H(ctx_.vars.q, ctx_.vars.q);
+    add_lower(qq, n * (k - 1), MatXd(H_local.topLeftCorner(3, 3)));
+    add_lower(qq, n * k, MatXd(H_local.block(3, 3, 3, 3)));
+    add_dense(qq, n * k, n * (k - 1), MatXd(H_local.block(3, 0, 3, 3)));
+    SparseBlock& vq = H(ctx_.vars.v, ctx_.vars.q);
+    add_dense(vq, n * k + 3, n * (k - 1), MatXd(H_local.block(6, 0, 3, 3)));
+    add_dense(vq, n * k + 3, n * k, MatXd(H_local.block(6, 3, 3, 3)));
   }
 
  private:
@@ -352,9 +461,11 @@ class FrictionPyramid final : public ContactPairConstraint {
 /// AAKD: a·τ_j + b·q̇_j ≤ c for each joint j and each torque row of its linear envelope, at each knot, with τ the
 /// approximate joint torque
 ///   τ ≈ −Sⱼ Σ J_c,iᵀ f_i                                   (the paper: legs, stance knots; leg_torques)
-///     + [M(q_ref) v̇ + h(q_ref, v_ref)]ⱼ                    (with inertia: every joint, every knot)
+///     + [M(q̄) v̇ + h(q̄, v̄)]ⱼ                              (with inertia: every joint, every knot)
 /// where v̇ at knot k is (v_k − v_{k−1})/dt as the plan records it (knot 0 takes knot 1's), and M, h are evaluated at
-/// the knot's reference, as the contact Jacobians are linearised about it: rows stay linear in v.
+/// the knot's linearisation point (q̄, v̄) (ctx.linearisation: the reference, or the last solution when refining),
+/// as the contact Jacobians are linearised about it: rows stay linear in v. Each knot has its own envelope rows
+/// (its bus voltage).
 class ActuatorLimits final : public ConstraintSet {
  public:
   struct Row {
@@ -369,7 +480,8 @@ class ActuatorLimits final : public ConstraintSet {
         legs_(legs),
         rows_(std::move(rows)),
         knots_(std::move(knots)),
-        inertia_(std::move(inertia)) {
+        inertia_(std::move(inertia)),
+        workspaces_(*ctx.model) {
     SparseBlock& q = declare_jacobian(ctx.vars.q);
     SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
     SparseBlock& v = declare_jacobian(ctx.vars.v);
@@ -387,8 +499,48 @@ class ActuatorLimits final : public ConstraintSet {
         v.declare(rr, nv(ctx) * k + 6 + rows_[r].joint);
       }
     }
+    declare_hessians();
   }
   int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
+
+  /// The leg torques are nonlinear in q and bilinear in (q, f) at stance knots; the rest of a row is linear.
+  void declare_hessians() {
+    provide_zero_hessian();
+    // The torques depend on the base rotation and the leg joints (not on the base position or the arms), and
+    // linearly on the forces.
+    hessian_inputs_.nonlinear = {0, 1, 2};
+    for (const LegChain& leg : legs_) {
+      for (int j : leg.joints) hessian_inputs_.nonlinear.push_back(6 + j);
+    }
+    for (int i = 0; i < nc3(ctx_); ++i) hessian_inputs_.linear.push_back(nv(ctx_) + i);
+    for (int k : knots_) {
+      if (!in_stance(k)) continue;
+      declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), nv(ctx_) * k, nv(ctx_));
+      declare_hessian(ctx_.vars.contact_f, ctx_.vars.q).declare_dense(nc3(ctx_) * k, nv(ctx_) * k, nc3(ctx_), nv(ctx_));
+    }
+  }
+
+  void hessian(const VariableValues& x, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
+    const int n_q = nv(ctx_), n_f = nc3(ctx_);
+    std::size_t r = 0;
+    for (int k : knots_) {
+      // Σ_r λ_r a_r τ_j(r): the rows of knot k as one weighted sum of its joint torques.
+      VecXd w = VecXd::Zero(ctx_.model->n_joints);
+      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+        w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].envelope_row.a;
+      }
+      if (!in_stance(k)) continue;
+      VecXd in(n_q + n_f);
+      in << x[ctx_.vars.q].segment(n_q * k, n_q), x[ctx_.vars.contact_f].segment(n_f * k, n_f);
+      const MatXd H_in = jet_weighted_hessian(
+          [&]<class T>(const VecX<T>& z) {
+            return leg_torques<T>(ctx_, legs_, k, VecX<T>(z.head(n_q)), VecX<T>(z.tail(n_f)), workspaces_.get<T>());
+          },
+          in, w, hessian_inputs_);
+      add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_in.topLeftCorner(n_q, n_q)));
+      add_dense(H(ctx_.vars.contact_f, ctx_.vars.q), n_f * k, n_q * k, MatXd(H_in.bottomLeftCorner(n_f, n_q)));
+    }
+  }
 
   void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
     lower.setConstant(-kUnbounded);
@@ -418,12 +570,15 @@ class ActuatorLimits final : public ConstraintSet {
         const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
         const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
         VecXd tau;
-        jet_jacobian([&]<class T>(const VecX<T>& in) { return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>()); },
-                     x_q, tau, d_q);
+        jet_jacobian(
+            [&]<class T>(const VecX<T>& in) {
+              return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>(), workspaces_.get<T>());
+            },
+            x_q, tau, d_q);
         // τ is linear in the forces: its force Jacobian is τ of unit forces.
         d_f.resize(tau.size(), n_f);
         for (int c = 0; c < n_f; ++c) {
-          d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)));
+          d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)), workspaces_.get<double>());
         }
       }
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
@@ -462,7 +617,7 @@ class ActuatorLimits final : public ConstraintSet {
     VecXd tau = VecXd::Zero(ctx_.model->n_joints);
     if (in_stance(k)) {
       tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(n_q * k, n_q)),
-                                VecXd(x[ctx_.vars.contact_f].segment(n_f * k, n_f)));
+                                VecXd(x[ctx_.vars.contact_f].segment(n_f * k, n_f)), workspaces_.get<double>());
     }
     if (with_inertia()) {
       const auto [now, before] = acceleration_knots(k);
@@ -478,6 +633,8 @@ class ActuatorLimits final : public ConstraintSet {
   std::vector<Row> rows_;   // sorted by knot
   std::vector<int> knots_;  // distinct knots in order
   std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
+  HessianInputs hessian_inputs_;           // over [x_q, f] of one knot
+  Workspaces workspaces_;
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -515,18 +672,18 @@ class TrackingCost final : public Cost {
 // ---------------------------------------------------------------------------------------------------------------
 template <class T>
 VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
-                    const VecX<T>& forces) {
+                    const VecX<T>& forces, Data<T>& data) {
   const Model& m = *ctx.model;
-  const VecXd& q_ref = ctx.plan->q_ref[k];
-  // Linearisation point: the linearised joints at their reference values, hip flexion and knee as they are.
+  const VecXd& q_ref = ctx.plan->q_ref[k];            // the chart centre
+  const VecXd& q_lin = ctx.linearisation->q[k];      // the expansion point of the linearised joints
+  // Linearisation point: the linearised joints at their expansion point, hip flexion and knee as they are.
   VecX<T> x_bar = x_q;
   for (const LegChain& leg : legs) {
     for (std::size_t l = 0; l < leg.joints.size(); ++l) {
-      if (leg.linearised[l]) x_bar[6 + leg.joints[l]] = T(q_ref[Model::q_index(leg.joints[l])]);
+      if (leg.linearised[l]) x_bar[6 + leg.joints[l]] = T(q_lin[Model::q_index(leg.joints[l])]);
     }
   }
   const VecX<T> q = chart_configuration<T>(m, q_ref, x_bar);
-  Data<T> data(m);
   forward_kinematics(m, data, q);
   VecX<T> tau = VecX<T>::Zero(m.n_joints);
   for (const LegChain& leg : legs) {
@@ -549,7 +706,7 @@ VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int
         for (std::size_t mm = 0; mm < nl; ++mm) {
           if (!leg.linearised[mm]) continue;
           const int jm = leg.joints[mm];
-          const T delta = x_q[6 + jm] - T(q_ref[Model::q_index(jm)]);
+          const T delta = x_q[6 + jm] - T(q_lin[Model::q_index(jm)]);
           const Vec3<T> dJ = l <= mm ? Vec3<T>(axis[l].cross(Vec3<T>(axis[mm].cross(Vec3<T>(p - origin[mm])))))
                                      : Vec3<T>(axis[mm].cross(J0));
           J += dJ * delta;
@@ -562,9 +719,11 @@ VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int
 }
 
 template VecX<double> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<double>&,
-                                  const VecX<double>&);
+                                  const VecX<double>&, Data<double>&);
 template VecX<ChunkJet> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<ChunkJet>&,
-                                    const VecX<ChunkJet>&);
+                                  const VecX<ChunkJet>&, Data<ChunkJet>&);
+template VecX<HessianJet> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<HessianJet>&,
+                                  const VecX<HessianJet>&, Data<HessianJet>&);
 
 std::unique_ptr<ConstraintSet> make_centroidal_dynamics(const KdContext& ctx) {
   return std::make_unique<CentroidalDynamics>(ctx);
@@ -594,20 +753,21 @@ std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, doubl
   return std::make_unique<FrictionPyramid>(ctx, std::move(pairs), mu);
 }
 
-std::vector<ReferenceInertia> reference_inertia(const Model& model, const KnotPlan& plan) {
+std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at) {
   Data<double> data(model);
   std::vector<ReferenceInertia> out;
-  for (int k = 0; k < plan.num_knots; ++k) {
+  for (std::size_t k = 0; k < at.q.size(); ++k) {
     ReferenceInertia in;
-    in.mass_rows = crba(model, data, plan.q_ref[k]).bottomRows(model.n_joints);
-    in.bias = nonlinear_effects(model, data, plan.q_ref[k], plan.v_ref[k]).tail(model.n_joints);
+    in.mass_rows = crba(model, data, at.q[k]).bottomRows(model.n_joints);
+    in.bias = nonlinear_effects(model, data, at.q[k], at.v[k]).tail(model.n_joints);
     out.push_back(std::move(in));
   }
   return out;
 }
 
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<LinearEnvelope> envelopes, bool with_inertia) {
+                                                     std::vector<std::vector<LinearEnvelope>> envelopes,
+                                                     bool with_inertia) {
   const Model& model = *ctx.model;
   const KnotPlan& plan = *ctx.plan;
   std::vector<char> on_leg(static_cast<std::size_t>(model.n_joints), 0);
@@ -623,13 +783,13 @@ std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const 
     knots.push_back(k);
     for (int j = 0; j < model.n_joints; ++j) {
       if (!with_inertia && !on_leg[static_cast<std::size_t>(j)]) continue;
-      for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(j)].rows) {
+      for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
         if (row.a != 0) rows.push_back({k, j, row});  // speed rows are variable bounds on q̇
       }
     }
   }
   std::vector<ReferenceInertia> inertia;
-  if (with_inertia && plan.num_knots > 1) inertia = reference_inertia(model, plan);
+  if (with_inertia && plan.num_knots > 1) inertia = reference_inertia(model, *ctx.linearisation);
   return std::make_unique<ActuatorLimits>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
 }
 

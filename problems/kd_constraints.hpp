@@ -5,15 +5,18 @@
 
 #include "models/actuator_model.hpp"
 #include "models/configuration.hpp"
+#include "models/dynamics.hpp"
 #include "problems/kd_problem.hpp"
 
 namespace aakd {
 
-/// What every KD term reads: the model, the knot plan and the variable handles.
+/// What every KD term reads: the model, the knot plan, the variable handles and where the AAKD torque model is
+/// linearised.
 struct KdContext {
   const Model* model = nullptr;
   const KnotPlan* plan = nullptr;
   KdVariables vars;
+  const TorqueLinearisation* linearisation = nullptr;
   int n_contacts() const { return static_cast<int>(plan->contacts.size()); }
 };
 
@@ -40,27 +43,30 @@ std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu);
-/// The inertial and bias part of the AAKD torque model at one knot, evaluated at the knot's reference:
-/// [M(q_ref) v̇ + h(q_ref, v_ref)] on the joint rows.
+/// The inertial and bias part of the AAKD torque model at one knot, evaluated at the knot's linearisation point:
+/// [M(q̄) v̇ + h(q̄, v̄)] on the joint rows.
 struct ReferenceInertia {
-  MatXd mass_rows;  ///< n × nv: the joint rows of M(q_ref)
-  VecXd bias;       ///< n: the joint rows of h(q_ref, v_ref)
+  MatXd mass_rows;  ///< n × nv: the joint rows of M(q̄)
+  VecXd bias;       ///< n: the joint rows of h(q̄, v̄)
   VecXd torques(const VecXd& vdot) const { return mass_rows * vdot + bias; }
 };
-/// Per knot, for every knot of the plan.
-std::vector<ReferenceInertia> reference_inertia(const Model& model, const KnotPlan& plan);
+/// Per knot, for every knot of the linearisation.
+std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at);
 
 /// AAKD: each joint's approximate torque inside its linear torque-speed envelope. The paper's form
 /// (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance knots. With inertia: plus M(q_ref) v̇ + h(q_ref,
 /// v_ref) on every joint at every knot, so that push-off accelerations and the limbs' swing in flight are bounded too.
+/// `envelopes[k][j]`: joint j's linear envelope at knot k.
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<LinearEnvelope> envelopes, bool with_inertia);
+                                                     std::vector<std::vector<LinearEnvelope>> envelopes,
+                                                     bool with_inertia);
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& weights);
 
 /// The linearised leg torques (dim n; zero off the legs) at knot k, templated for autodiff.
-/// forces: dim 3 n_c (world); the linearisation point takes the reference values of the linearised joints.
+/// forces: dim 3 n_c (world); the linearised joints are expanded about ctx.linearisation.
+/// `data`: a workspace for the model (overwritten).
 template <class T>
 VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
-                    const VecX<T>& forces);
+                    const VecX<T>& forces, Data<T>& data);
 
 }  // namespace aakd

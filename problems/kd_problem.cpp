@@ -1,7 +1,12 @@
 #include "problems/kd_problem.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
+#include <span>
 
+#include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
 #include "models/error.hpp"
 #include "problems/kd_constraints.hpp"
@@ -269,7 +274,7 @@ std::vector<LegChain> leg_chains(const Model& model, const KnotPlan& plan) {
 }
 
 KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActuatorModel* actuators,
-                     double bus_voltage_V)
+                     double bus_voltage_V, const TorqueModelCorrection* correction)
     : model_(model), spec_(spec), plan_(make_knot_plan(model, spec)), legs_(leg_chains(model, plan_)) {
   const int K = plan_.num_knots, nv = model.nv, n = model.n_joints;
   const int nc = static_cast<int>(plan_.contacts.size());
@@ -371,16 +376,32 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   ids_.contact_f = nlp_.add_variables(std::move(cf));
 
   // ---- constraints and cost ----
-  const KdContext ctx{&model_, &plan_, ids_};
+  linearisation_ = correction ? correction->linearisation : TorqueLinearisation{plan_.q_ref, plan_.v_ref};
+  const KdContext ctx{&model_, &plan_, ids_, &linearisation_};
   nlp_.add_constraint(make_centroidal_dynamics(ctx));
   nlp_.add_constraint(make_kinematic_agreement(ctx));
   nlp_.add_constraint(make_integration(ctx));
   nlp_.add_constraint(make_stationary_contacts(ctx));
   nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
   if (actuators) {
-    std::vector<LinearEnvelope> envelopes;
-    for (int j = 0; j < n; ++j) {
-      envelopes.push_back(actuators->linear_envelope(actuators->index_of(model.joint_names[j]), bus_voltage_V));
+    if (correction != nullptr) {
+      AAKD_DEMAND(correction->linearisation.q.size() == static_cast<std::size_t>(K) &&
+                      correction->linearisation.v.size() == static_cast<std::size_t>(K) &&
+                      correction->bus_voltage_V.size() == static_cast<std::size_t>(K),
+                  "TorqueModelCorrection: one entry per knot");
+    }
+    // One envelope per joint and knot, at the knot's bus voltage (uniform unless corrected); equal voltages share fits.
+    std::map<double, std::vector<LinearEnvelope>> fits;
+    std::vector<std::vector<LinearEnvelope>> envelopes;
+    for (int k = 0; k < K; ++k) {
+      const double volts = correction ? correction->bus_voltage_V[static_cast<std::size_t>(k)] : bus_voltage_V;
+      auto [it, fresh] = fits.try_emplace(volts);
+      if (fresh) {
+        for (int j = 0; j < n; ++j) {
+          it->second.push_back(actuators->linear_envelope(actuators->index_of(model.joint_names[j]), volts));
+        }
+      }
+      envelopes.push_back(it->second);
     }
     nlp_.add_constraint(make_actuator_limits(ctx, legs_, std::move(envelopes), spec.actuator_inertia));
   }
@@ -392,8 +413,9 @@ VecXd KdProblem::configuration(int k, const Eigen::Ref<const VecXd>& x_q) const 
 }
 
 VecXd KdProblem::approximate_torques(int k, const VecXd& x_q, const VecXd& forces) const {
-  const KdContext ctx{&model_, &plan_, ids_};
-  return leg_torques<double>(ctx, legs_, k, x_q, forces);
+  const KdContext ctx{&model_, &plan_, ids_, &linearisation_};
+  Data<double> data(model_);
+  return leg_torques<double>(ctx, legs_, k, x_q, forces, data);
 }
 
 Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMetadata& metadata_in) const {
@@ -431,7 +453,7 @@ Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMe
   if (K > 1) traj.vdot.row(0) = traj.vdot.row(1);
   // tau: the torques the AAKD model predicts (with its inertial part unless the spec turns it off), for KD plans too.
   if (spec_.actuator_inertia && K > 1) {
-    const std::vector<ReferenceInertia> inertia = reference_inertia(model_, plan_);
+    const std::vector<ReferenceInertia> inertia = reference_inertia(model_, linearisation_);
     for (int k = 0; k < K; ++k) traj.tau.row(k) += inertia[k].torques(traj.vdot.row(k).transpose()).transpose();
   }
   return traj;
@@ -442,7 +464,8 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   const JointActuatorModel joint_actuators(actuators);
   const double voltage =
       spec.planning_bus_voltage_V > 0 ? spec.planning_bus_voltage_V : actuators.battery.open_circuit_voltage_V;
-  KdProblem problem(model, spec, spec.planner == PlannerKind::AAKD ? &joint_actuators : nullptr, voltage);
+  const JointActuatorModel* envelope = spec.planner == PlannerKind::AAKD ? &joint_actuators : nullptr;
+  auto problem = std::make_unique<KdProblem>(model, spec, envelope, voltage);
   IpoptOptions options;
   options.hessian = spec.solver.exact_hessian ? HessianMode::kExact : HessianMode::kLimitedMemory;
   options.max_iterations = spec.solver.max_iterations;
@@ -453,23 +476,87 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   options.stall_iterations = spec.solver.stall_iterations;
   options.stall_objective_change = spec.solver.stall_objective_change;
   options.stall_constraint_violation = kStallFeasibilityShare * spec.solver.constraint_tolerance;
+  options.limited_memory_history = spec.solver.limited_memory_history;
   options.barrier = spec.solver.adaptive_barrier ? BarrierStrategy::kAdaptive : BarrierStrategy::kMonotone;
   PlanResult result;
-  result.solve = solve_with_ipopt(problem.nlp(), options, progress);
+  result.solve = solve_with_ipopt(problem->nlp(), options, progress);
   TrajectoryMetadata metadata = metadata_for(model, TrajectoryKind::Plan);
+  // AAKD refinement (sequential linearisation). The paper's torque model, expanded about the reference, misses the
+  // exact inverse dynamics by tens of N·m at push-off, and an envelope at the open-circuit voltage ignores the
+  // battery's droop under the push-off's power. Re-solve from the last solution with the model expanded about that
+  // solution (exact there) and each knot's envelope at the bus voltage its exact torques draw (never raised), until
+  // the model's error at the solution is within tolerance and the voltages have settled: the envelope the solver
+  // respects is then the one the validator checks.
+  constexpr double kVoltageSettled_V = 0.5;
+  Data<double> data(model);
+  const auto exact_torques = [&](const Trajectory& traj, int k) {
+    return VecXd(inverse_dynamics_with_contacts(model, data, traj.q.row(k).transpose(), traj.v.row(k).transpose(),
+                                                traj.vdot.row(k).transpose(), problem->knots().contacts,
+                                                traj.contact_f_W.row(k).transpose())
+                     .tail(model.n_joints));
+  };
+  const auto model_error = [&](const Trajectory& traj) {
+    double worst = 0;
+    for (int k = 0; k < traj.samples(); ++k) {
+      worst = std::max(worst, (exact_torques(traj, k) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff());
+    }
+    return worst;
+  };
+  std::vector<double> volts(static_cast<std::size_t>(problem->knots().num_knots), voltage);
+  const bool refine = spec.planner == PlannerKind::AAKD;
+  for (int round = 0; refine && result.solve.succeeded() && round < spec.solver.torque_refinements; ++round) {
+    const Trajectory traj = problem->to_trajectory(result.solve.x, metadata);
+    TorqueModelCorrection next_correction;
+    next_correction.bus_voltage_V = volts;
+    double worst_gap = 0, worst_drop = 0;
+    for (int k = 0; k < traj.samples(); ++k) {
+      const VecXd exact = exact_torques(traj, k);
+      worst_gap = std::max(worst_gap, (exact - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff());
+      next_correction.linearisation.q.push_back(traj.q.row(k).transpose());
+      next_correction.linearisation.v.push_back(traj.v.row(k).transpose());
+      const VecXd qd = traj.v.row(k).tail(model.n_joints).transpose();
+      const double drawn = bus_voltage(actuators.battery,
+                                       bus_power(std::span<const double>(qd.data(), static_cast<std::size_t>(qd.size())),
+                                                 std::span<const double>(exact.data(), static_cast<std::size_t>(exact.size())),
+                                                 kDefaultMotorEfficiency))
+                               .voltage_V;
+      double& v_k = next_correction.bus_voltage_V[static_cast<std::size_t>(k)];
+      worst_drop = std::max(worst_drop, v_k - drawn);
+      v_k = std::min(v_k, drawn);
+    }
+    if (worst_gap <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
+    auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
+    next_problem->nlp().set_initial_point(result.solve.x);
+    SolveResult next = solve_with_ipopt(next_problem->nlp(), options, progress);
+    next.iterations += result.solve.iterations;
+    next.wall_time_s += result.solve.wall_time_s;
+    ++result.refinement_rounds;
+    if (!next.succeeded()) {
+      // Keep the last plan that solved; its torque-model error is reported (and validate shows its violations).
+      result.solve.iterations = next.iterations;
+      result.solve.wall_time_s = next.wall_time_s;
+      break;
+    }
+    result.solve = std::move(next);
+    problem = std::move(next_problem);
+    volts = std::move(next_correction.bus_voltage_V);
+  }
   metadata.motion_spec_yaml = spec.text;
   metadata.solver_status = result.solve.ipopt_status;
   metadata.solver_statistics = {{"iterations", result.solve.iterations},
                                 {"solve_time_s", result.solve.wall_time_s},
                                 {"objective", result.solve.objective},
                                 {"primal_infeasibility", result.solve.primal_infeasibility},
-                                {"variables", problem.nlp().num_variables()},
-                                {"constraints", problem.nlp().num_constraints()},
-                                {"knots", problem.knots().num_knots},
+                                {"variables", problem->nlp().num_variables()},
+                                {"constraints", problem->nlp().num_constraints()},
+                                {"knots", problem->knots().num_knots},
+                                {"refinement_rounds", result.refinement_rounds},
                                 {"planning_bus_voltage_V", voltage}};
   metadata.notes["planner"] = to_string(spec.planner);
   metadata.notes["motion"] = spec.name;
-  result.trajectory = problem.to_trajectory(result.solve.x, metadata);
+  result.trajectory = problem->to_trajectory(result.solve.x, metadata);
+  result.torque_model_error_Nm = model_error(result.trajectory);
+  result.trajectory.metadata.solver_statistics["torque_model_error_Nm"] = result.torque_model_error_Nm;
   return result;
 }
 

@@ -61,11 +61,27 @@ struct KdVariables {
   VariableId q, v, com, com_vel, com_acc, h, hdot, contact_p, contact_f;
 };
 
+/// Where the AAKD torque model is linearised, per knot: the leg Jacobians in hip yaw, hip ab/ad and ankle, and the
+/// inertial term M(q̄) v̇ + h(q̄, v̄). The first solve uses the reference (the paper); refinement rounds the last
+/// solution.
+struct TorqueLinearisation {
+  std::vector<VecXd> q;  ///< dim nq each
+  std::vector<VecXd> v;  ///< dim nv each
+};
+
+/// What AAKD's refinement (plan_motion) feeds into the next solve, per knot.
+struct TorqueModelCorrection {
+  TorqueLinearisation linearisation;
+  std::vector<double> bus_voltage_V;  ///< bus voltage of each knot's envelope
+};
+
 /// The assembled NLP with handles to its variable sets.
 class KdProblem {
  public:
-  /// `actuators` (and `bus_voltage_V`) are used for AAKD; pass nullptr for KD.
-  KdProblem(const Model& model, const MotionSpec& spec, const JointActuatorModel* actuators, double bus_voltage_V);
+  /// `actuators` (and `bus_voltage_V`) are used for AAKD; pass nullptr for KD. `correction` (AAKD, optional)
+  /// replaces the uniform voltage and the zero torque offsets.
+  KdProblem(const Model& model, const MotionSpec& spec, const JointActuatorModel* actuators, double bus_voltage_V,
+            const TorqueModelCorrection* correction = nullptr);
 
   Problem& nlp() { return nlp_; }
   const Problem& nlp() const { return nlp_; }
@@ -84,19 +100,23 @@ class KdProblem {
   /// A trajectory of the solution (or any point x): one sample per knot.
   Trajectory to_trajectory(const Eigen::VectorXd& x, const TrajectoryMetadata& metadata) const;
 
+  const TorqueLinearisation& linearisation() const { return linearisation_; }
+
  private:
   const Model& model_;
   const MotionSpec& spec_;
   KnotPlan plan_;
   std::vector<LegChain> legs_;
+  TorqueLinearisation linearisation_;  // read by the actuator rows at every evaluation
   Problem nlp_;
   KdVariables ids_;
 };
 
 struct PlanResult {
-  SolveResult solve;
+  SolveResult solve;       ///< the last solve; iterations and wall_time_s summed over the refinement rounds
   Trajectory trajectory;   ///< filled when the solve succeeded
-  double max_torque_violation_Nm = 0;  ///< AAKD-approximate torques against the linear envelope, at the solution
+  int refinement_rounds = 0;         ///< AAKD re-solves with a corrected torque model (spec.solver.torque_refinements)
+  double torque_model_error_Nm = 0;  ///< max over knots and joints of |exact inverse dynamics − the plan's tau|
 };
 
 /// Solves the spec's planning problem. `progress` is called once per Ipopt iteration.

@@ -45,8 +45,13 @@ struct PlannerSolverOptions {
   /// stall_objective_change (relative) per iteration, for stall_iterations in a row. 0 iterations: off.
   int stall_iterations = 15;
   double stall_objective_change = 1e-6;
-  bool exact_hessian = false;              ///< the constraints provide no Hessians: limited-memory is the default
+  bool exact_hessian = true;               ///< every term's exact Hessian (false: Ipopt's L-BFGS); docs/motion-spec.md
   bool adaptive_barrier = true;            ///< Ipopt's adaptive μ update (fewer iterations on these problems)
+  int limited_memory_history = 6;          ///< L-BFGS pairs kept (Ipopt's default 6)
+  /// AAKD: re-solves (warm-started) with the torque model corrected by the gap to the exact inverse dynamics at the
+  /// last solution, until that gap is below torque_model_tolerance_Nm on every joint and knot.
+  int torque_refinements = 8;
+  double torque_model_tolerance_Nm = 1.0;
 };
 
 struct MotionSpec {

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "models/actuators.hpp"
+#include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
 #include "models/error.hpp"
 #include "models/model.hpp"
@@ -35,31 +36,31 @@ void inverse_dynamics_torques(const Model& model, const Trajectory& traj, const 
   r.max_base_residual_force_N = r.max_base_residual_moment_Nm = 0;
   r.max_contact_position_error_m = 0;
   Data<double> data(model);
-  Mat3X<double> J(3, model.nv);
-  VecXd q(model.nq), v(model.nv), a(model.nv), contact_term(model.nv);
+  VecXd q(model.nq), v(model.nv), a(model.nv), forces(3 * static_cast<Eigen::Index>(contacts.size()));
   for (int k = 0; k < N; ++k) {
     q = traj.q.row(k).transpose();
     v = traj.v.row(k).transpose();
     a = traj.vdot.row(k).transpose();
-    forward_kinematics(model, data, q);
-    contact_term.setZero();  // Σ J_c,iᵀ f_i
+    forces = traj.contact_f_W.row(k).head(forces.size()).transpose();
+    const VecXd tau = inverse_dynamics_with_contacts(model, data, q, v, a, contacts, forces);
+    VecXd contact_term = VecXd::Zero(model.nv);  // Σ J_c,iᵀ f_i, for the paper's approximation
+    Mat3X<double> J(3, model.nv);
     for (size_t i = 0; i < contacts.size(); ++i) {
       const ContactPoint& cp = model.contacts[contacts[i]];
-      const Vec3d f_W = traj.contact_f_W.row(k).segment<3>(3 * i).transpose();
-      if (f_W.isZero(0)) continue;
-      point_jacobian(model, data, cp.body, cp.p_B, J);
-      contact_term.noalias() += J.transpose() * f_W;
+      const Vec3d f_W = forces.segment<3>(3 * static_cast<Eigen::Index>(i));
       if (traj.contact_p_W.rows() == N) {
         const Vec3d p_file = traj.contact_p_W.row(k).segment<3>(3 * i).transpose();
         r.max_contact_position_error_m =
             std::max(r.max_contact_position_error_m, (point_position(data, cp.body, cp.p_B) - p_file).norm());
       }
+      if (f_W.isZero(0)) continue;
+      point_jacobian(model, data, cp.body, cp.p_B, J);
+      contact_term.noalias() += J.transpose() * f_W;
     }
-    const VecXd& id = rnea(model, data, q, v, a);
-    r.exact_tau.row(k) = (id.tail(n) - contact_term.tail(n)).transpose();
+    r.exact_tau.row(k) = tau.tail(n).transpose();
     r.approx_tau.row(k) = -contact_term.tail(n).transpose();
     // Base rows are [moment; force] in base coordinates.
-    const Vec6d base = id.head<6>() - contact_term.head<6>();
+    const Vec6d base = tau.head<6>();
     r.max_base_residual_moment_Nm = std::max(r.max_base_residual_moment_Nm, base.head<3>().norm());
     r.max_base_residual_force_N = std::max(r.max_base_residual_force_N, base.tail<3>().norm());
   }

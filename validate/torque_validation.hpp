@@ -30,8 +30,6 @@ class JointActuatorModel;
 /// actuator model can tell apart.
 inline constexpr double kViolationToleranceAbs_Nm = 0.5;
 inline constexpr double kViolationToleranceRel = 0.01;
-/// The paper's η in P = Σ q̇τ/η ("estimated from stator resistance"), the simulator's default too.
-inline constexpr double kDefaultMotorEfficiency = 0.9;
 
 struct TorqueValidationOptions {
   double tolerance_abs_Nm = kViolationToleranceAbs_Nm;

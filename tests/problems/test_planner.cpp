@@ -50,11 +50,15 @@ TEST_P(Formulation, EveryTermMatchesFiniteDifferences) {
   std::normal_distribution<double> noise(0, 0.05);
   VecXd x = problem.nlp().initial_point();
   for (int i = 0; i < x.size(); ++i) x[i] += noise(rng) * (1 + 0.01 * std::abs(x[i]));
-  DerivativeCheckOptions options;
-  options.check_hessians = false;  // the nonlinear constraints provide no Hessian (limited-memory solves)
-  const auto reports = check_derivatives(problem.nlp(), x, options);
+  const auto reports = check_derivatives(problem.nlp(), x);
   EXPECT_GE(reports.size(), GetParam() == "aakd" ? 7u : 6u);
-  for (const DerivativeReport& r : reports) EXPECT_TRUE(r.passed()) << r.summary();
+  int hessians_checked = 0;
+  for (const DerivativeReport& r : reports) {
+    EXPECT_TRUE(r.passed()) << r.summary();
+    if (r.derivative == "hessian" && r.entries_checked > 0) ++hessians_checked;
+  }
+  // Exact Hessians: centroidal dynamics, kinematic agreement, integration, the cost (and AAKD's actuator limits).
+  EXPECT_GE(hessians_checked, GetParam() == "aakd" ? 5 : 4);
 }
 
 INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd"));

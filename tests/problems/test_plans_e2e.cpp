@@ -1,10 +1,12 @@
 // Every shipped motion converges with AAKD, and the plan satisfies the centroidal dynamics, kinematic agreement,
-// contact and terminal constraints when re-evaluated with the dynamics library directly (not by Ipopt's word).
+// contact and terminal constraints when re-evaluated with the dynamics library directly (not by Ipopt's word), and
+// its exact inverse-dynamics torques pass the validator (the refinement converged).
 #include <gtest/gtest.h>
 
 #include "models/dynamics.hpp"
 #include "models/urdf_loader.hpp"
 #include "problems/kd_problem.hpp"
+#include "validate/torque_validation.hpp"
 
 namespace aakd {
 namespace {
@@ -24,7 +26,11 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
   const ActuatorSet actuators = load_actuator_file(actuator_file);
   const PlanResult plan = plan_motion(model, spec, actuators);
   ASSERT_TRUE(plan.solve.succeeded()) << plan.solve.summary();
-  std::cout << GetParam() << ": " << plan.solve.summary() << "\n";
+  std::cout << GetParam() << ": " << plan.solve.summary() << "; " << plan.refinement_rounds
+            << " refinement rounds, torque model within " << plan.torque_model_error_Nm << " N·m\n";
+  EXPECT_LE(plan.torque_model_error_Nm, spec.solver.torque_model_tolerance_Nm);
+  const TorqueValidation verdict = validate_torques(model, JointActuatorModel(actuators), plan.trajectory);
+  EXPECT_TRUE(verdict.ok()) << verdict.violation_count() << " torque violations";
 
   const Trajectory& t = plan.trajectory;
   Data<double> data(model);
