@@ -43,10 +43,9 @@ double takeoff_end_of(const Trajectory* plan) {
 
 LandingTarget landing_target_of(const Trajectory& plan) {
   AAKD_DEMAND(plan.samples() > 0, "landing_target_of: empty plan");
-  const int last = plan.samples() - 1;
   LandingTarget target;
   const int n = plan.n_joints();
-  const VecXd q = plan.q.row(last).transpose();
+  const VecXd q = plan.q.row(0).transpose();
   target.joints = q.tail(n);
   const Vec3d rpy = roll_pitch_yaw_of(base_rotation<double>(q));
   target.roll_rad = rpy.x();
@@ -62,12 +61,15 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
       target_(std::move(target)),
       settings_(settings),
       points_(model.foot_contacts()),
+      foot_of_point_(foot_of_points(model)),
       estimator_(model, settings.estimator),
-      phases_(foot_of_points(model), settings.phases, plan ? ExecutionPhase::Takeoff : ExecutionPhase::Flight,
+      phases_(foot_of_point_, settings.phases, plan ? ExecutionPhase::Takeoff : ExecutionPhase::Flight,
               plan ? plan->time[0] : 0.0, takeoff_end_of(plan)),
       wbic_(model, settings.wbic),
       mpc_(model.total_mass(), static_cast<int>(model.foot_contacts().size()), settings.mpc),
       data_(model),
+      placement_(model, target_.joints, target_.roll_rad, target_.pitch_rad, settings.placement),
+      placed_joints_(target_.joints),
       p_guess_(p_WB_guess),
       v_guess_(v_WB_guess) {
   if (target_.joints.size() != model.n_joints) {
@@ -84,6 +86,8 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
     plan_contact_of_point_.push_back(column);
   }
   mpc_contacts_.assign(points_.size(), false);
+  support_.assign(points_.size(), false);
+  foot_down_.assign(static_cast<size_t>(*std::max_element(foot_of_point_.begin(), foot_of_point_.end()) + 1), false);
 }
 
 void LandingController::start(const SensorReadings& readings) {
@@ -159,13 +163,25 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
 
 void LandingController::flight(double t, std::span<JointCommand> commands) {
   const int n = model_.n_joints;
-  const bool in_plan = plan_ != nullptr && t <= plan_->time[plan_->samples() - 1];
+  const double plan_end = plan_ != nullptr ? plan_->time[plan_->samples() - 1] : t;
+  const bool in_plan = plan_ != nullptr && t <= plan_end;
   if (in_plan) sample_at(*plan_, t, sample_);
+  // Legs: the foot placement (foot_placement.hpp), blended in before the plan's end.
+  const double w = std::clamp((t - (plan_end - settings_.placement_lead_s)) / settings_.placement_ramp_s, 0.0, 1.0);
+  if (w > 0) {
+    centroidal_dynamics(model_, data_, q_, v_);
+    placement_.place(q_, data_.h_G.tail<3>() / model_.total_mass(), placed_joints_);
+  } else {
+    placed_joints_ = in_plan ? VecXd(sample_.q.tail(n)) : target_.joints;  // the placement starts from here
+  }
   for (int j = 0; j < n; ++j) {
     JointCommand& c = commands[static_cast<size_t>(j)];
     c.tau_ff = 0;  // in free fall the joints carry no gravity load
-    c.q_des = in_plan ? sample_.q[Model::q_index(j)] : target_.joints[j];
-    c.qd_des = in_plan && sample_.v.size() > 0 ? sample_.v[Model::v_index(j)] : 0.0;
+    const double nominal = in_plan ? sample_.q[Model::q_index(j)] : target_.joints[j];
+    const double nominal_rate = in_plan && sample_.v.size() > 0 ? sample_.v[Model::v_index(j)] : 0.0;
+    const double wj = placement_.places(j) ? w : 0.0;
+    c.q_des = (1 - wj) * nominal + wj * placed_joints_[j];
+    c.qd_des = (1 - wj) * nominal_rate;
     c.kp = settings_.flight_kp;
     c.kd = settings_.flight_kd;
   }
@@ -182,13 +198,21 @@ Vec12d LandingController::lumped_state() {
   return x;
 }
 
+void LandingController::update_support() {
+  const std::vector<bool>& closed = phases_.contacts();
+  for (size_t i = 0; i < closed.size(); ++i) {
+    if (closed[i]) foot_down_[static_cast<size_t>(foot_of_point_[i])] = true;
+  }
+  for (size_t i = 0; i < closed.size(); ++i) support_[i] = foot_down_[static_cast<size_t>(foot_of_point_[i])];
+}
+
 void LandingController::solve_mpc(double t) {
   LandingMpcInput in;
   in.x0 = lumped_state();
   in.inertia_W = data_.I_G.topLeftCorner<3, 3>();
   forward_kinematics(model_, data_, q_);
   for (int c : points_) in.contact_p_W.push_back(point_position(data_, model_.contacts[c].body, model_.contacts[c].p_B));
-  in.in_contact = phases_.contacts();
+  in.in_contact = support_;
   if (phases_.touchdown_now()) {
     events_.touchdown_com_W = in.x0.segment<3>(3);
     const Vec3d landing_rpy(target_.roll_rad, target_.pitch_rad, in.x0[2]);
@@ -208,17 +232,17 @@ void LandingController::solve_mpc(double t) {
 }
 
 void LandingController::land(double t, std::span<JointCommand> commands) {
-  const bool contacts_changed = phases_.contacts() != mpc_contacts_;
+  update_support();
+  const bool contacts_changed = support_ != mpc_contacts_;
   if (phases_.touchdown_now() || contacts_changed || t - last_mpc_s_ >= settings_.mpc_period_s - 1e-9) solve_mpc(t);
   const int n = model_.n_joints;
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
-  const std::vector<bool>& closed = phases_.contacts();
   const Mat3X<double> f_mpc = mpc_.has_prediction() ? mpc_.predicted_forces(t)
                                                     : Mat3X<double>::Zero(3, static_cast<int>(points_.size()));
   std::vector<int> columns;
   for (size_t i = 0; i < points_.size(); ++i) {
-    if (!closed[i]) continue;
+    if (!support_[i]) continue;
     cmd.contacts.push_back(points_[i]);
     columns.push_back(static_cast<int>(i));
   }

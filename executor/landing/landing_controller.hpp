@@ -4,19 +4,22 @@
 ///
 ///   takeoff   WBIC tracks the plan (torso orientation → CoM → posture) with the plan's reaction forces as
 ///             feed-forward, contacts from the plan's schedule;
-///   flight    joint PD to the plan's joint trajectory (then its last posture);
-///   landing   on debounced toe/heel switches: the landing MPC (10 Hz, and at once at touchdown or when the set of
-///             closed switches changes) and WBIC (every tick: orientation from the MPC's prediction → centroidal
-///             angular velocity from the MPC's prediction → landing posture), contacts from the switches;
+///   flight    joint PD to the plan's joint trajectory, the legs blending into the foot placement
+///             (foot_placement.hpp: feet where the CoM velocity can be stopped over them) before the plan ends;
+///   landing   on debounced toe/heel switches: the landing MPC (10 Hz, and at once at touchdown or when the support
+///             changes) and WBIC (every tick: orientation from the MPC's prediction → centroidal angular velocity
+///             from the MPC's prediction → landing posture); the support is every point of each foot that has
+///             touched down (see support_);
 ///   standing  the same controllers, settle_s after touchdown.
 ///
-/// Without a plan it starts in flight toward a given landing posture (the drop test).
+/// Without a plan it starts in flight toward a given landing posture, feet placed (the drop test).
 #include <chrono>
 #include <functional>
 #include <optional>
 #include <vector>
 
 #include "executor/controller.hpp"
+#include "executor/landing/foot_placement.hpp"
 #include "executor/landing/landing_mpc.hpp"
 #include "executor/landing/phase_machine.hpp"
 #include "executor/landing/state_estimator.hpp"
@@ -34,6 +37,12 @@ struct LandingControllerSettings {
   double mpc_period_s = 0.1;                  ///< 10 Hz re-solve
   double flight_kp = 150;                     ///< N·m/rad, joint PD in flight
   double flight_kd = 4;                       ///< N·m·s/rad
+  FootPlacementSettings placement;
+  /// The legs blend from the plan's flight to the foot placement starting this long before the plan's end, over
+  /// placement_ramp_s (s); without a plan (or after its end) they are placed all along. The plan's last leg motion
+  /// is its own (wrong) placement: the blend is complete before it ends so that its weight is gone at touchdown.
+  double placement_lead_s = 0.15;
+  double placement_ramp_s = 0.1;
 };
 
 /// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
@@ -43,7 +52,9 @@ struct LandingTarget {
   double roll_rad = 0, pitch_rad = 0;
 };
 
-/// The landing target of a plan: its last sample's joints and torso roll and pitch.
+/// The landing target of a plan: the joints and torso roll and pitch of its first sample, the posture it stands in
+/// before the takeoff. Not its last sample: that is the touchdown instant of the plan's flight, not a posture to
+/// stand in (the lateral jump's ends with the hips abducted ±0.4 rad, the feet 0.12–0.32 m beside the CoM).
 LandingTarget landing_target_of(const Trajectory& plan);
 
 /// Wall-clock durations of the controller's parts, for the timing statistics (µs).
@@ -90,6 +101,7 @@ class LandingController : public Controller {
   void takeoff(double t, std::span<JointCommand> commands);
   void flight(double t, std::span<JointCommand> commands);
   void land(double t, std::span<JointCommand> commands);
+  void update_support();
   void solve_mpc(double t);
   void send_wbic(std::span<JointCommand> commands);
   Vec12d lumped_state();
@@ -99,12 +111,15 @@ class LandingController : public Controller {
   LandingTarget target_;
   LandingControllerSettings settings_;
   std::vector<int> points_;  ///< model.foot_contacts()
+  std::vector<int> foot_of_point_;  ///< per point: its foot (0, 1, ...)
   std::vector<int> plan_contact_of_point_;  ///< per point: its column in the plan's contacts (−1: none)
   StateEstimator estimator_;
   PhaseMachine phases_;
   Wbic wbic_;
   LandingMpc mpc_;
   Data<double> data_;
+  FootPlacement placement_;
+  VecXd placed_joints_;  ///< the flight's leg placement (warm start of the next tick)
   Vec3d p_guess_, v_guess_;
   std::function<void(VecXd&, VecXd&)> state_source_;
 
@@ -113,6 +128,17 @@ class LandingController : public Controller {
   double last_time_s_ = 0;     ///< plan time of the last update
   double last_mpc_s_ = -1e9;
   std::vector<bool> mpc_contacts_;
+  /// Per point: its foot is down, i.e. one of the foot's switches has closed since touchdown. MPC and WBIC take
+  /// every point of a foot that is down as a contact, and a foot stays down (the landing never steps):
+  ///  - a foot lands flat in the landing posture, but one switch closes first (the toes take the impact, the heel
+  ///    1–3 mm up carries nothing); leaving the heel out of both made the ankle press the toes down, the centre of
+  ///    pressure stayed at the toes and the robot tipped backwards off them (hard drop: pitch −0.09 rad and
+  ///    −0.25 m/s within 0.15 s, heels never loaded);
+  ///  - a foot whose switches open as it unloads (lateral jump: the outer foot 5–9 mm up at the heel, toe at zero
+  ///    force) was dropped, and nothing brought it back: the robot balanced on the other foot and fell.
+  /// With the point in the contact set the WBIC's contact constraint and force bring it down onto the ground.
+  std::vector<bool> support_;
+  std::vector<bool> foot_down_;
   WbicCommand wbic_cmd_;
   TrajectorySample sample_;
   LandingEvents events_;

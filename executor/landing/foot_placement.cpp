@@ -1,0 +1,92 @@
+#include "executor/landing/foot_placement.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "executor/landing/landing_mpc.hpp"
+#include "models/configuration.hpp"
+#include "models/error.hpp"
+
+namespace aakd {
+
+FootPlacement::FootPlacement(const Model& model, const VecXd& posture, double roll_rad, double pitch_rad,
+                             FootPlacementSettings settings)
+    : model_(model), settings_(settings), points_(model.foot_contacts()), data_(model) {
+  AAKD_DEMAND(posture.size() == model.n_joints, "FootPlacement: posture size differs from the joint count");
+  VecXd q = neutral_configuration(model);
+  q.segment<4>(3) = rotation_to_quaternion(rotation_of_roll_pitch_yaw(Vec3d(roll_rad, pitch_rad, 0)));
+  q.tail(model.n_joints) = posture;
+  const Vec3d com = center_of_mass(model, data_, q);
+  double lowest = com.z();
+  for (int c : points_) {
+    const ContactPoint& p = model.contacts[c];
+    offset_.push_back(point_position(data_, p.body, p.p_B) - com);
+    lowest = std::min(lowest, offset_.back().z());
+    std::vector<int> joints;
+    for (int b = p.body; b > 0; b = model.parent[b]) joints.push_back(b - 1);
+    leg_.push_back(std::move(joints));
+  }
+  is_leg_.assign(static_cast<size_t>(model.n_joints), false);
+  for (const std::vector<int>& leg : leg_) {
+    for (int j : leg) is_leg_[static_cast<size_t>(j)] = true;
+  }
+  AAKD_DEMAND(lowest < 0, "FootPlacement: the feet are not below the CoM in the landing posture");
+  height_ = -lowest;
+  omega0_ = std::sqrt(-model.gravity.z() / height_);
+  J_point_.resize(3, model.nv);
+}
+
+Vec3d FootPlacement::target(int i, const Vec3d& com_W, const Vec3d& comdot_W, double yaw_rad) const {
+  const Vec3d r = Eigen::AngleAxisd(yaw_rad, Vec3d::UnitZ()) * offset_[static_cast<size_t>(i)];
+  Vec3d p = com_W + r;
+  // The touchdown impulse (ground force ∝ offset, as for the pendulum) kills |v_z|/h per metre of offset on top.
+  p.head<2>() += comdot_W.head<2>() / (omega0_ + std::max(-comdot_W.z(), 0.0) / height_);
+  return p;
+}
+
+void FootPlacement::place(const VecXd& q, const Vec3d& comdot_W, VecXd& joints) {
+  const int n = model_.n_joints;
+  AAKD_DEMAND(q.size() == model_.nq && joints.size() == n, "FootPlacement::place: state or joint sizes disagree");
+  q_ = q;
+  q_.tail(n) = joints;
+  const double yaw = roll_pitch_yaw_of(base_rotation<double>(q)).z();
+  const double lambda2 = settings_.damping * settings_.damping;
+  for (int it = 0; it < settings_.iterations_per_tick; ++it) {
+    const Vec3d com = center_of_mass(model_, data_, q_);  // also the forward kinematics of q_
+    // One least-squares step per leg over all of its points (toe and heel share the leg's joints).
+    for (size_t first = 0; first < points_.size(); ++first) {
+      const std::vector<int>& leg = leg_[first];
+      if (std::find(leg_.begin(), leg_.begin() + static_cast<long>(first), leg) != leg_.begin() + static_cast<long>(first)) {
+        continue;  // this leg was handled with an earlier point
+      }
+      std::vector<size_t> rows;
+      for (size_t i = first; i < points_.size(); ++i) {
+        if (leg_[i] == leg) rows.push_back(i);
+      }
+      const int m = 3 * static_cast<int>(rows.size()), k = static_cast<int>(leg.size());
+      MatXd J(m, k);
+      VecXd e(m);
+      for (size_t r = 0; r < rows.size(); ++r) {
+        const ContactPoint& p = model_.contacts[points_[rows[r]]];
+        point_jacobian(model_, data_, p.body, p.p_B, J_point_);
+        for (int c = 0; c < k; ++c) J.block<3, 1>(3 * static_cast<int>(r), c) = J_point_.col(Model::v_index(leg[c]));
+        e.segment<3>(3 * static_cast<int>(r)) =
+            target(static_cast<int>(rows[r]), com, comdot_W, yaw) - point_position(data_, p.body, p.p_B);
+      }
+      const MatXd H = J.transpose() * J + lambda2 * MatXd::Identity(k, k);
+      const VecXd step = H.ldlt().solve(J.transpose() * e);
+      const double largest = step.cwiseAbs().maxCoeff();
+      const double scale = largest > settings_.max_step_rad ? settings_.max_step_rad / largest : 1.0;
+      for (int c = 0; c < k; ++c) {
+        const int j = leg[c];
+        double& qj = q_[Model::q_index(j)];
+        qj = std::clamp(qj + scale * step[c], model_.limits[j].lower, model_.limits[j].upper);
+      }
+    }
+  }
+  for (int j = 0; j < n; ++j) {
+    if (is_leg_[static_cast<size_t>(j)]) joints[j] = q_[Model::q_index(j)];
+  }
+}
+
+}  // namespace aakd

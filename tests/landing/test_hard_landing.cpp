@@ -1,0 +1,75 @@
+// Hard landings, the regression for issue 6: the humanoid arriving the way the lateral jump's plan arrives
+// (~1.8 m/s down, 0.4 m/s sideways) must land and stand by every landing criterion. Before the foot placement and the
+// foot-level support set (docs/landing.md) this fell on its side ('left_hand_contact') within 1 s.
+//
+// The criteria themselves are the landing criteria (LandingCriteria{}: 2 s after touchdown |roll|, |pitch| < 0.2 rad,
+// base height within 5 cm of standing, only feet touched, no foot point slid > 5 cm, torque requests inside the
+// envelope); they are not loosened here. The extra margins asserted below are taken from the measured run with
+// room for other seeds and small model changes:
+//   - final |roll|, |pitch| < 0.05 rad (measured 0.014, 0.003): a landing that only just passes 0.2 rad is not
+//     the controller this test protects;
+//   - foot slide < 2 cm (measured 1 mm; the lateral jump slides 4 mm): the support set keeps both feet planted;
+//   - peak torque request < 95 % of the envelope (measured 73 %, the knee): the hip ab/ad saturated at 118 % before.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "executor/landing/sim_execution.hpp"
+#include "executor/sim/sensors.hpp"
+#include "executor/sim/simulator.hpp"
+#include "landing_test_models.hpp"
+
+namespace aakd {
+namespace {
+
+using testing::crouched_configuration;
+using testing::landing_humanoid;
+using testing::landing_humanoid_actuators;
+using testing::landing_posture;
+
+/// The release: the feet this far above the floor, falling at this speed, moving sideways. Touchdown then comes
+/// after the phase machine's min_flight_s (contacts are ignored that long after the controller starts in flight)
+/// at √(v₀² + 2 g h) = 1.80 m/s (the simulator log: 1.7–1.8 m/s at first contact, 0.06 s; the CoM keeps its
+/// 0.4 m/s sideways, the torso slows to 0.27 m/s while the legs swing out to the placement).
+constexpr double kReleaseClearance_m = 0.092;
+constexpr double kReleaseFallSpeed_mps = 1.2;
+constexpr double kSidewaysSpeed_mps = 0.4;  ///< the lateral jump's touchdown velocity, sideways
+constexpr double kMaxTilt_rad = 0.05;
+constexpr double kMaxSlide_m = 0.02;
+constexpr double kMaxTorqueRatio = 0.95;
+constexpr double kTimeout_s = 1.0;  ///< until touchdown
+
+ExecutionOutcome hard_drop(unsigned seed) {
+  const Model& model = landing_humanoid();
+  SimConfig config;
+  Simulator sim(model, landing_humanoid_actuators(), config);
+  const VecXd q0 = crouched_configuration(model, kReleaseClearance_m);
+  const Vec3d v0_W(0, kSidewaysSpeed_mps, -kReleaseFallSpeed_mps);
+  VecXd v0 = VecXd::Zero(model.nv);
+  v0.segment<3>(3) = v0_W;  // upright: body axes are world axes
+  sim.reset(q0, v0);
+  SensorModel sensors(model, config.sensors, config.time_step_s, seed);
+  const LandingTarget target{landing_posture(model), 0, 0};
+  LandingController controller(model, nullptr, target, q0.head<3>(), v0_W);
+  return run_sim_execution(sim, sensors, controller, target, LandingCriteria{}, kTimeout_s, nullptr);
+}
+
+TEST(HardLanding, SidewaysDropAtJumpSpeedLandsAndStands) {
+  const ExecutionOutcome out = hard_drop(1);
+  std::cout << "hard drop: " << out.reason << "; roll " << out.final_roll_rad << " pitch " << out.final_pitch_rad
+            << " height " << out.base_height_m << " (nominal " << out.nominal_height_m << ") slide "
+            << out.max_slide_m << "\n";
+  ASSERT_TRUE(out.landed);
+  EXPECT_TRUE(out.standing) << out.reason;
+  EXPECT_LT(std::abs(out.final_roll_rad), kMaxTilt_rad);
+  EXPECT_LT(std::abs(out.final_pitch_rad), kMaxTilt_rad);
+  EXPECT_LT(out.max_slide_m, kMaxSlide_m);
+  EXPECT_LT(*std::max_element(out.peak_torque_ratio.begin(), out.peak_torque_ratio.end()), kMaxTorqueRatio);
+  EXPECT_EQ(out.events.wbic_failures, 0);
+  EXPECT_EQ(out.events.mpc_failures, 0);
+}
+
+}  // namespace
+}  // namespace aakd
