@@ -126,6 +126,17 @@ void LandingController::update(const SensorReadings& readings, std::span<JointCo
     case ExecutionPhase::Landing:
     case ExecutionPhase::Standing: land(t, commands); break;
   }
+  limit_requests(readings, commands);
+}
+
+void LandingController::limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const {
+  for (int j = 0; j < model_.n_joints; ++j) {
+    const double effort = model_.limits[j].effort;
+    if (!(effort > 0)) continue;
+    JointCommand& c = commands[static_cast<size_t>(j)];
+    const double request = driver_torque(c, readings.q_joint[j], readings.qd_joint[j]);
+    c.tau_ff += std::clamp(request, -effort, effort) - request;
+  }
 }
 
 void LandingController::takeoff(double t, std::span<JointCommand> commands) {

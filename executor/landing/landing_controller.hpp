@@ -36,7 +36,7 @@ struct LandingControllerSettings {
   double period_s = kDefaultControlPeriod_s;  ///< 500 Hz
   double mpc_period_s = 0.1;                  ///< 10 Hz re-solve
   double flight_kp = 150;                     ///< N·m/rad, joint PD in flight
-  double flight_kd = 4;                       ///< N·m·s/rad
+  double flight_kd = 2;                       ///< N·m·s/rad
   FootPlacementSettings placement;
   /// The legs blend from the plan's flight to the foot placement starting this long before the plan's end, over
   /// placement_ramp_s (s); without a plan (or after its end) they are placed all along. The plan's last leg motion
@@ -101,6 +101,11 @@ class LandingController : public Controller {
   void takeoff(double t, std::span<JointCommand> commands);
   void flight(double t, std::span<JointCommand> commands);
   void land(double t, std::span<JointCommand> commands);
+  /// Keeps every driver's torque request (feed-forward + PD at the current encoder readings) within the joint's
+  /// rated torque by moving the feed-forward: the motor cannot give more, and the plan's flight can ask for more
+  /// (forward jump: the shoulders' PD asked 235 % of the envelope tracking the plan's arm swing reversal of
+  /// −12.5 → +9 rad/s in 30 ms after liftoff).
+  void limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const;
   void update_support();
   void solve_mpc(double t);
   void send_wbic(std::span<JointCommand> commands);
