@@ -36,7 +36,9 @@ struct LandingControllerSettings {
   double period_s = kDefaultControlPeriod_s;  ///< 500 Hz
   double mpc_period_s = 0.1;                  ///< 10 Hz re-solve
   double flight_kp = 150;                     ///< N·m/rad, joint PD in flight
-  double flight_kd = 2;                       ///< N·m·s/rad
+  /// N·m·s/rad. Not more: the flight gains are still on when a foot strikes (touchdown is debounced), and the
+  /// toe strike spins the ankle at ~19 rad/s (forward jump): at 4 the damping alone asked 139 % of the ankle's torque.
+  double flight_kd = 2;
   FootPlacementSettings placement;
   /// The legs blend from the plan's flight to the foot placement starting this long before the plan's end, over
   /// placement_ramp_s (s); without a plan (or after its end) they are placed all along. The plan's last leg motion

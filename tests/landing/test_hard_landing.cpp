@@ -4,15 +4,15 @@
 //
 // The criteria themselves are the landing criteria (LandingCriteria{}: 2 s after touchdown |roll|, |pitch| < 0.2 rad,
 // base height within 5 cm of standing, only feet touched, no foot point slid > 5 cm, torque requests inside the
-// envelope); they are not loosened here. The extra margins asserted below are taken from the measured run with
-// room for other seeds and small model changes:
-//   - final |roll|, |pitch| < 0.05 rad (measured 0.014, 0.003): a landing that only just passes 0.2 rad is not
-//     the controller this test protects;
-//   - foot slide < 2 cm (measured 1 mm; the lateral jump slides 4 mm): the support set keeps both feet planted;
-//   - peak torque request < 95 % of the envelope (measured 73 %, the knee): the hip ab/ad saturated at 118 % before.
+// envelope); they are not loosened here. The extra margins asserted below come from the measured runs, with room
+// for other seeds and small model changes:
+//   - final |roll|, |pitch| < 0.05 rad (measured ≤ 0.018 sideways, ≤ 0.022 diagonal): a landing that only just
+//     passes 0.2 rad is not the controller this test protects;
+//   - foot slide < 2 cm (measured 1–3 mm; the lateral jump slides 3 mm): the support set keeps the feet planted.
+// No extra torque margin: the hip ab/ad reaches 93 % of its envelope in the sideways drop (it was 118 % before), so
+// only the criterion's 100 % is asserted.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -36,39 +36,57 @@ using testing::landing_posture;
 constexpr double kReleaseClearance_m = 0.092;
 constexpr double kReleaseFallSpeed_mps = 1.2;
 constexpr double kSidewaysSpeed_mps = 0.4;  ///< the lateral jump's touchdown velocity, sideways
+constexpr double kDiagonalSpeed_mps = 0.3;  ///< per horizontal axis
 constexpr double kMaxTilt_rad = 0.05;
 constexpr double kMaxSlide_m = 0.02;
-constexpr double kMaxTorqueRatio = 0.95;
 constexpr double kTimeout_s = 1.0;  ///< until touchdown
 
-ExecutionOutcome hard_drop(unsigned seed) {
-  const Model& model = landing_humanoid();
+/// Sensor noise of the noisy case (the drop test's): the controllers see only the estimate.
+SimConfig noisy_config() {
   SimConfig config;
+  config.sensors.encoder_velocity.noise_std = 0.02;
+  config.sensors.imu_orientation.noise_std = 2e-3;
+  config.sensors.imu_gyro.noise_std = 0.01;
+  config.sensors.imu_accel.noise_std = 0.1;
+  return config;
+}
+
+ExecutionOutcome hard_drop(const Vec3d& horizontal_velocity_W, const SimConfig& config, unsigned seed) {
+  const Model& model = landing_humanoid();
   Simulator sim(model, landing_humanoid_actuators(), config);
   const VecXd q0 = crouched_configuration(model, kReleaseClearance_m);
-  const Vec3d v0_W(0, kSidewaysSpeed_mps, -kReleaseFallSpeed_mps);
+  const Vec3d v0_W = horizontal_velocity_W + Vec3d(0, 0, -kReleaseFallSpeed_mps);
   VecXd v0 = VecXd::Zero(model.nv);
   v0.segment<3>(3) = v0_W;  // upright: body axes are world axes
   sim.reset(q0, v0);
   SensorModel sensors(model, config.sensors, config.time_step_s, seed);
   const LandingTarget target{landing_posture(model), 0, 0};
   LandingController controller(model, nullptr, target, q0.head<3>(), v0_W);
-  return run_sim_execution(sim, sensors, controller, target, LandingCriteria{}, kTimeout_s, nullptr);
+  const ExecutionOutcome out = run_sim_execution(sim, sensors, controller, target, LandingCriteria{}, kTimeout_s,
+                                                 nullptr);
+  std::cout << "hard drop at (" << horizontal_velocity_W.transpose() << ") m/s: " << out.reason << "; roll "
+            << out.final_roll_rad << " pitch " << out.final_pitch_rad << " height " << out.base_height_m
+            << " (nominal " << out.nominal_height_m << ") slide " << out.max_slide_m << "\n";
+  return out;
 }
 
-TEST(HardLanding, SidewaysDropAtJumpSpeedLandsAndStands) {
-  const ExecutionOutcome out = hard_drop(1);
-  std::cout << "hard drop: " << out.reason << "; roll " << out.final_roll_rad << " pitch " << out.final_pitch_rad
-            << " height " << out.base_height_m << " (nominal " << out.nominal_height_m << ") slide "
-            << out.max_slide_m << "\n";
+void expect_stands(const ExecutionOutcome& out) {
   ASSERT_TRUE(out.landed);
   EXPECT_TRUE(out.standing) << out.reason;
   EXPECT_LT(std::abs(out.final_roll_rad), kMaxTilt_rad);
   EXPECT_LT(std::abs(out.final_pitch_rad), kMaxTilt_rad);
   EXPECT_LT(out.max_slide_m, kMaxSlide_m);
-  EXPECT_LT(*std::max_element(out.peak_torque_ratio.begin(), out.peak_torque_ratio.end()), kMaxTorqueRatio);
   EXPECT_EQ(out.events.wbic_failures, 0);
   EXPECT_EQ(out.events.mpc_failures, 0);
+}
+
+TEST(HardLanding, SidewaysDropAtJumpSpeedLandsAndStands) {
+  expect_stands(hard_drop(Vec3d(0, kSidewaysSpeed_mps, 0), SimConfig{}, 1));
+}
+
+TEST(HardLanding, DiagonalDropWithNoisySensorsLandsAndStands) {
+  // Backwards and sideways at once (the same horizontal speed, 0.42 m/s), the estimator fed noisy sensors.
+  expect_stands(hard_drop(Vec3d(-kDiagonalSpeed_mps, kDiagonalSpeed_mps, 0), noisy_config(), 2));
 }
 
 }  // namespace
