@@ -18,17 +18,21 @@ FootPlacement::FootPlacement(const Model& model, const VecXd& posture, double ro
   q.tail(model.n_joints) = posture;
   const Vec3d com = center_of_mass(model, data_, q);
   double lowest = com.z();
-  for (int c : points_) {
-    const ContactPoint& p = model.contacts[c];
+  is_leg_.assign(static_cast<size_t>(model.n_joints), false);
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const ContactPoint& p = model.contacts[points_[i]];
     offset_.push_back(point_position(data_, p.body, p.p_B) - com);
     lowest = std::min(lowest, offset_.back().z());
     std::vector<int> joints;
     for (int b = p.body; b > 0; b = model.parent[b]) joints.push_back(b - 1);
-    leg_.push_back(std::move(joints));
+    auto leg = std::find_if(legs_.begin(), legs_.end(), [&](const Leg& l) { return l.joints == joints; });
+    if (leg == legs_.end()) leg = legs_.insert(legs_.end(), Leg{joints, {}, MatXd(), VecXd()});
+    leg->points.push_back(static_cast<int>(i));
+    for (int j : joints) is_leg_[static_cast<size_t>(j)] = true;
   }
-  is_leg_.assign(static_cast<size_t>(model.n_joints), false);
-  for (const std::vector<int>& leg : leg_) {
-    for (int j : leg) is_leg_[static_cast<size_t>(j)] = true;
+  for (Leg& leg : legs_) {
+    leg.J.resize(3 * static_cast<int>(leg.points.size()), static_cast<int>(leg.joints.size()));
+    leg.e.resize(leg.J.rows());
   }
   AAKD_DEMAND(lowest < 0, "FootPlacement: the feet are not below the CoM in the landing posture");
   height_ = -lowest;
@@ -53,34 +57,24 @@ void FootPlacement::place(const VecXd& q, const Vec3d& comdot_W, VecXd& joints) 
   const double lambda2 = settings_.damping * settings_.damping;
   for (int it = 0; it < settings_.iterations_per_tick; ++it) {
     const Vec3d com = center_of_mass(model_, data_, q_);  // also the forward kinematics of q_
-    // One least-squares step per leg over all of its points (toe and heel share the leg's joints).
-    for (size_t first = 0; first < points_.size(); ++first) {
-      const std::vector<int>& leg = leg_[first];
-      if (std::find(leg_.begin(), leg_.begin() + static_cast<long>(first), leg) != leg_.begin() + static_cast<long>(first)) {
-        continue;  // this leg was handled with an earlier point
-      }
-      std::vector<size_t> rows;
-      for (size_t i = first; i < points_.size(); ++i) {
-        if (leg_[i] == leg) rows.push_back(i);
-      }
-      const int m = 3 * static_cast<int>(rows.size()), k = static_cast<int>(leg.size());
-      MatXd J(m, k);
-      VecXd e(m);
-      for (size_t r = 0; r < rows.size(); ++r) {
-        const ContactPoint& p = model_.contacts[points_[rows[r]]];
+    for (Leg& leg : legs_) {  // one damped least-squares step per leg on all of its points
+      const int k = static_cast<int>(leg.joints.size());
+      for (size_t r = 0; r < leg.points.size(); ++r) {
+        const int row = 3 * static_cast<int>(r);
+        const ContactPoint& p = model_.contacts[points_[static_cast<size_t>(leg.points[r])]];
         point_jacobian(model_, data_, p.body, p.p_B, J_point_);
-        for (int c = 0; c < k; ++c) J.block<3, 1>(3 * static_cast<int>(r), c) = J_point_.col(Model::v_index(leg[c]));
-        e.segment<3>(3 * static_cast<int>(r)) =
-            target(static_cast<int>(rows[r]), com, comdot_W, yaw) - point_position(data_, p.body, p.p_B);
+        for (int c = 0; c < k; ++c) leg.J.block<3, 1>(row, c) = J_point_.col(Model::v_index(leg.joints[c]));
+        leg.e.segment<3>(row) = target(leg.points[r], com, comdot_W, yaw) - point_position(data_, p.body, p.p_B);
       }
-      const MatXd H = J.transpose() * J + lambda2 * MatXd::Identity(k, k);
-      const VecXd step = H.ldlt().solve(J.transpose() * e);
-      const double largest = step.cwiseAbs().maxCoeff();
+      H_.noalias() = leg.J.transpose() * leg.J;
+      H_.diagonal().array() += lambda2;
+      step_ = H_.ldlt().solve(leg.J.transpose() * leg.e);
+      const double largest = step_.cwiseAbs().maxCoeff();
       const double scale = largest > settings_.max_step_rad ? settings_.max_step_rad / largest : 1.0;
       for (int c = 0; c < k; ++c) {
-        const int j = leg[c];
+        const int j = leg.joints[c];
         double& qj = q_[Model::q_index(j)];
-        qj = std::clamp(qj + scale * step[c], model_.limits[j].lower, model_.limits[j].upper);
+        qj = std::clamp(qj + scale * step_[c], model_.limits[j].lower, model_.limits[j].upper);
       }
     }
   }

@@ -4,12 +4,12 @@
 /// A robot landing with horizontal CoM velocity v can only come to rest over its feet if its capture point
 /// c + v/ω₀ (linear inverted pendulum, ω₀ = √(g/h), h the standing CoM height above the feet) lies inside the support
 /// polygon: the ground can push the CoM back only as far as the centre of pressure reaches. Landing in a fixed
-/// posture ignores v: the lateral jump's plan ends with the feet 0.12–0.32 m beside the CoM while its capture point
-/// is 0.13 m beside it, so the legs push the CoM back (its lateral velocity reversed to −0.7 m/s) and the robot falls;
-/// a 0.4 m/s sideways drop onto feet under the hips has its capture point 2 cm outside the outer foot and falls the
-/// other way. Here every foot point i is placed at
+/// posture ignores v: the lateral jump's plan ends with the feet 0.12–0.32 m beside the CoM while its capture
+/// point is 0.13 m beside it, so the legs push the CoM back (its lateral velocity reversed to −0.7 m/s) and the
+/// robot falls; a 0.4 m/s sideways drop onto feet under the hips has its capture point 2 cm outside the outer foot
+/// and falls the other way. Here every foot point i is placed at
 ///
-///   p_i = c + v_xy/(ω₀ + |v_z|/h) + R_z(ψ) r_i    (horizontal), at the height of standing in the landing posture,
+///   p_i = c + v_xy/(ω₀ + |v_z|/h) + R_z(ψ) r_i   (horizontal; height: standing in the landing posture)
 ///
 /// r_i being the point's offset from the CoM when standing in the landing posture (yaw 0) and ψ the torso yaw, so
 /// that at touchdown the capture point is where the CoM is when standing, the centre of the feet. The |v_z|/h term
@@ -51,15 +51,23 @@ class FootPlacement {
  private:
   const Model& model_;
   FootPlacementSettings settings_;
+  /// The joints between the base and a foot body, and the foot points (indices into points_) on it.
+  struct Leg {
+    std::vector<int> joints, points;
+    MatXd J;   ///< 3·points × joints
+    VecXd e;   ///< 3·points
+  };
   std::vector<int> points_;            ///< model.foot_contacts()
   std::vector<Vec3d> offset_;          ///< per point: r_i, position relative to the CoM when standing (yaw 0)
-  std::vector<std::vector<int>> leg_;  ///< per point: the joints between the base and its body
+  std::vector<Leg> legs_;
   std::vector<bool> is_leg_;           ///< per joint
   double height_ = 0;  ///< h, m
   double omega0_ = 0;
   Data<double> data_;
   VecXd q_;
   Mat3X<double> J_point_;
+  MatXd H_;
+  VecXd step_;
 };
 
 }  // namespace aakd
