@@ -16,9 +16,10 @@
 /// is the impact: the ground force, through the CoM when no rotation is wanted, has a horizontal part ∝ offset/h
 /// while it kills the vertical speed v_z, so an offset d removes d·|v_z|/h of horizontal speed at once and the
 /// pendulum only has to remove the rest (lateral jump: without it the feet landed 0.145 m beside the CoM, the impact
-/// alone reversed the lateral velocity 0.42 → −0.17 m/s in 0.2 s, and the robot fell back the way it came). The legs are found
-/// by damped least squares on the toe and heel targets of each foot (6 rows, 5 joints: the foot cannot roll about
-/// its toe–heel line), with the base held at its estimate, a few iterations per tick warm-started from the last.
+/// alone reversed the lateral velocity 0.42 → −0.17 m/s in 0.2 s, and the robot fell back the way it came).
+/// The legs are found by damped least squares on the toe and heel targets of each foot (6 rows, 5 joints: the foot
+/// cannot roll about its toe–heel line), with the base held at its estimate, a few iterations per tick
+/// warm-started from the last.
 #include <vector>
 
 #include "models/dynamics.hpp"
