@@ -58,12 +58,25 @@ class ProblemTnlp final : public Ipopt::TNLP {
     });
   }
 
-  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number*, Number*, Index, bool init_lambda,
-                          Number*) override {
-    // Only the primal start is ours to give (no warm start of multipliers: Ipopt's default, warm_start_init_point no).
-    if (init_z || init_lambda) return false;
-    if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = problem_.initial_point();
-    return true;
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U, Index m,
+                          bool init_lambda, Number* lambda) override {
+    // Multipliers only for a warm start (Ipopt asks for them only when warm_start_init_point is on).
+    const std::optional<WarmStart>& warm = options_.warm_start;
+    if ((init_z || init_lambda) && !warm) return false;
+    return guarded([&] {
+      if (init_x) Eigen::Map<Eigen::VectorXd>(x, n) = problem_.initial_point();
+      if (init_z) {
+        nlp_detail::demand(warm->bound_multipliers_lower.size() == n && warm->bound_multipliers_upper.size() == n,
+                           [] { return std::string("warm start: bound multipliers of another problem"); });
+        Eigen::Map<Eigen::VectorXd>(z_L, n) = warm->bound_multipliers_lower;
+        Eigen::Map<Eigen::VectorXd>(z_U, n) = warm->bound_multipliers_upper;
+      }
+      if (init_lambda) {
+        nlp_detail::demand(warm->constraint_multipliers.size() == m,
+                           [] { return std::string("warm start: constraint multipliers of another problem"); });
+        Eigen::Map<Eigen::VectorXd>(lambda, m) = warm->constraint_multipliers;
+      }
+    });
   }
 
   bool eval_f(Index, const Number* x, bool, Number& obj_value) override {
@@ -102,10 +115,13 @@ class ProblemTnlp final : public Ipopt::TNLP {
     });
   }
 
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index,
-                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L, const Number* z_U, Index m,
+                         const Number*, const Number* lambda, Number, const Ipopt::IpoptData*,
                          Ipopt::IpoptCalculatedQuantities*) override {
     final_x_ = Eigen::Map<const Eigen::VectorXd>(x, n);
+    final_multipliers_.bound_multipliers_lower = Eigen::Map<const Eigen::VectorXd>(z_L, n);
+    final_multipliers_.bound_multipliers_upper = Eigen::Map<const Eigen::VectorXd>(z_U, n);
+    final_multipliers_.constraint_multipliers = Eigen::Map<const Eigen::VectorXd>(lambda, m);
   }
 
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj_value, Number inf_pr, Number inf_du,
@@ -129,6 +145,7 @@ class ProblemTnlp final : public Ipopt::TNLP {
   }
 
   const std::optional<Eigen::VectorXd>& final_x() const { return final_x_; }
+  const WarmStart& final_multipliers() const { return final_multipliers_; }
   int last_iteration() const { return last_iteration_; }
   bool time_limit_hit() const { return time_limit_hit_; }
   std::exception_ptr term_exception() const { return term_exception_; }
@@ -151,6 +168,7 @@ class ProblemTnlp final : public Ipopt::TNLP {
   const ProgressCallback& progress_;
   Clock::time_point start_;
   std::optional<Eigen::VectorXd> final_x_;
+  WarmStart final_multipliers_;
   int last_iteration_ = 0;
   bool time_limit_hit_ = false;
   std::exception_ptr term_exception_;
@@ -236,6 +254,16 @@ void set_options(Ipopt::OptionsList& list, const IpoptOptions& options) {
     list.SetStringValue("output_file", options.log_file);
     list.SetIntegerValue("file_print_level", kLogFilePrintLevel);
   }
+  if (options.warm_start) {
+    // Keep the start where it is: Ipopt's default pushes (1e-2) would move a converged point off its active set.
+    constexpr double kWarmStartPush = 1e-9;
+    list.SetStringValue("warm_start_init_point", "yes");
+    for (const char* name : {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+                             "warm_start_slack_bound_frac", "warm_start_mult_bound_push"}) {
+      list.SetNumericValue(name, kWarmStartPush);
+    }
+    list.SetNumericValue("mu_init", options.warm_start->barrier_parameter);
+  }
 }
 
 }  // namespace
@@ -308,6 +336,7 @@ SolveResult solve_with_ipopt(Problem& problem, const IpoptOptions& options, cons
   result.iterations = Ipopt::IsValid(statistics) ? statistics->IterationCount() : tnlp->last_iteration();
 
   result.x = tnlp->final_x() ? *tnlp->final_x() : problem.initial_point();
+  result.multipliers = tnlp->final_multipliers();
   result.objective = problem.objective(result.x.data());
   Eigen::VectorXd g(problem.num_constraints());
   problem.constraint_values(result.x.data(), g);

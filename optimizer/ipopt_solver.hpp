@@ -6,6 +6,7 @@
 /// process-wide mutex for the whole solve: calls from several threads are safe and run one after the other. Run
 /// several processes for parallel solves.
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -25,6 +26,15 @@ enum class BarrierStrategy {
   kAdaptive,  ///< adaptive μ update: often fewer iterations on well-scaled problems
 };
 
+/// A primal-dual starting point from an earlier solve of a problem with the same variables and rows (the problem's
+/// initial point is the primal part): its multipliers, as SolveResult returns them.
+struct WarmStart {
+  Eigen::VectorXd bound_multipliers_lower;  ///< z_L, dim n
+  Eigen::VectorXd bound_multipliers_upper;  ///< z_U, dim n
+  Eigen::VectorXd constraint_multipliers;   ///< λ, dim m
+  double barrier_parameter = 1e-6;          ///< μ to restart from (Ipopt's mu_init; 0.1 is a cold start)
+};
+
 /// Ipopt settings, all set in code: ./ipopt.opt is never read. Defaults are Ipopt's own.
 struct IpoptOptions {
   HessianMode hessian = HessianMode::kExact;
@@ -42,6 +52,9 @@ struct IpoptOptions {
   double stall_objective_change = 1e-6;
   double stall_constraint_violation = 1e-5;
   std::string log_file;                            ///< Ipopt's iteration log (print level 5); empty: none
+  /// Start from these multipliers too (Ipopt's warm_start_init_point, bound pushes 1e-9): a re-solve after a small
+  /// change of the problem then needs a fraction of a cold start's iterations.
+  std::optional<WarmStart> warm_start;
 };
 
 /// One row of progress, reported after every iteration (iteration 0 is the starting point).
@@ -84,6 +97,7 @@ struct SolveResult {
   double primal_infeasibility = 0;  ///< worst.violation (constraint rows; bounds are kept by the interior point)
   ConstraintViolation worst;        ///< the most violated row at x, with its set name and knot
   Eigen::VectorXd x;                ///< final point (the initial point when Ipopt returned none)
+  WarmStart multipliers;            ///< at x (empty vectors when Ipopt returned none): to warm-start a re-solve
   std::vector<std::pair<std::string, Eigen::VectorXd>> variables;  ///< x split by variable set, in problem order
 
   bool succeeded() const {

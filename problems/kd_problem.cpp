@@ -527,7 +527,13 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     if (worst_gap <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
     next_problem->nlp().set_initial_point(result.solve.x);
-    SolveResult next = solve_with_ipopt(next_problem->nlp(), options, progress);
+    // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
+    // solution's multipliers too.
+    IpoptOptions warm = options;
+    if (result.solve.multipliers.constraint_multipliers.size() == next_problem->nlp().num_constraints()) {
+      warm.warm_start = result.solve.multipliers;
+    }
+    SolveResult next = solve_with_ipopt(next_problem->nlp(), warm, progress);
     next.iterations += result.solve.iterations;
     next.wall_time_s += result.solve.wall_time_s;
     ++result.refinement_rounds;

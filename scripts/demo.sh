@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the shipped robot and motion, from a fresh Debian 12 machine: installs packages, builds, then
-# plans the front flip (AAKD), validates the plan against the motor model, simulates it, validates the simulated
-# torques and writes an HTML report. Outputs go to out/ (override with AAKD_OUT=dir).
+# plans the front flip (AAKD), validates the plan against the motor model, simulates it (open-loop replay), validates
+# the simulated torques, executes it with the landing stack and writes an HTML report. Outputs go to out/ (override with AAKD_OUT=dir).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -27,5 +27,10 @@ echo
 echo "== 5. validate the simulated torques"
 "$AAKD" validate "$OUT/frontflip.sim.csv" --model "$ROBOT" || echo "(validation reported violations)"
 echo
-echo "== 6. report: $OUT/frontflip.html (open it in a browser)"
-"$AAKD" report "$OUT/frontflip.csv" "$OUT/frontflip.sim.csv" --model "$ROBOT" -o "$OUT/frontflip.html"
+echo "== 6. execute the plan with the landing stack (WBIC + MPC, sensors and state estimation) in the simulator"
+"$AAKD" execute "$OUT/frontflip.csv" --sim --model "$ROBOT" -o "$OUT/frontflip.exec.csv" \
+  --report "$OUT/frontflip.exec.html" || echo "(the robot did not land and stand: see the report)"
+echo
+echo "== 7. report: $OUT/frontflip.html (open it in a browser)"
+"$AAKD" report "$OUT/frontflip.csv" "$OUT/frontflip.sim.csv" "$OUT/frontflip.exec.csv" --model "$ROBOT" \
+  -o "$OUT/frontflip.html"

@@ -209,6 +209,42 @@ TEST(Ipopt, StallExitStopsAtAFeasiblePointWhoseObjectiveNoLongerMoves) {
   EXPECT_NEAR(stalled.objective, strict.objective, 5e-4 * std::abs(strict.objective));
 }
 
+TEST(Ipopt, WarmStartFromASolutionReconvergesQuicklyToIt) {
+  // The swing-up solved, then re-solved from that solution after the torque bound moves a little: with the
+  // multipliers too (warm) it must reach the optimum a primal-only start from the same point (cold) reaches, in
+  // fewer iterations. (From the default initial guess the non-convex swing-up finds another local optimum.)
+  auto make = [](double max_torque, Problem& problem) { test::add_pendulum_swing_up(problem, 61, 4.0, max_torque); };
+  Problem first;
+  make(5.0, first);
+  const SolveResult start = solve_with_ipopt(first);
+  ASSERT_EQ(start.status, SolveStatus::kSolved) << start.summary();
+  ASSERT_EQ(start.multipliers.constraint_multipliers.size(), first.num_constraints());
+  ASSERT_EQ(start.multipliers.bound_multipliers_lower.size(), first.num_variables());
+
+  Problem cold_problem, warm_problem;
+  make(5.2, cold_problem);
+  make(5.2, warm_problem);
+  cold_problem.set_initial_point(start.x);
+  const SolveResult cold = solve_with_ipopt(cold_problem);
+  warm_problem.set_initial_point(start.x);
+  IpoptOptions options;
+  options.warm_start = start.multipliers;
+  const SolveResult warm = solve_with_ipopt(warm_problem, options);
+  ASSERT_EQ(cold.status, SolveStatus::kSolved) << cold.summary();
+  ASSERT_EQ(warm.status, SolveStatus::kSolved) << warm.summary();
+  EXPECT_LT(warm.iterations, cold.iterations);
+  // Both converge to tol 1e-8 (scaled): the same local optimum to far better than 1e-6 relative.
+  EXPECT_NEAR(warm.objective, cold.objective, 1e-6 * std::abs(cold.objective));
+}
+
+TEST(Ipopt, WarmStartOfAnotherSizeIsAnError) {
+  Problem problem;
+  test::add_pendulum_swing_up(problem, 21, 4.0, 5.0);
+  IpoptOptions options;
+  options.warm_start = WarmStart{Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(2)};
+  EXPECT_THROW(solve_with_ipopt(problem, options), InternalError);
+}
+
 TEST(Ipopt, IterationLimit) {
   Problem problem;
   test::add_hs071(problem);
