@@ -515,11 +515,11 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       next_correction.linearisation.q.push_back(traj.q.row(k).transpose());
       next_correction.linearisation.v.push_back(traj.v.row(k).transpose());
       const VecXd qd = traj.v.row(k).tail(model.n_joints).transpose();
-      const double drawn = bus_voltage(actuators.battery,
-                                       bus_power(std::span<const double>(qd.data(), static_cast<std::size_t>(qd.size())),
-                                                 std::span<const double>(exact.data(), static_cast<std::size_t>(exact.size())),
-                                                 kDefaultMotorEfficiency))
-                               .voltage_V;
+      const auto span = [](const VecXd& x) {
+        return std::span<const double>(x.data(), static_cast<std::size_t>(x.size()));
+      };
+      const double drawn =
+          bus_voltage(actuators.battery, bus_power(span(qd), span(exact), kDefaultMotorEfficiency)).voltage_V;
       double& v_k = next_correction.bus_voltage_V[static_cast<std::size_t>(k)];
       worst_drop = std::max(worst_drop, v_k - drawn);
       v_k = std::min(v_k, drawn);
@@ -530,6 +530,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
     // solution's multipliers too.
     IpoptOptions warm = options;
+    warm.max_wall_time_s = std::max(0.0, options.max_wall_time_s - result.solve.wall_time_s);  // one budget for all
     if (result.solve.multipliers.constraint_multipliers.size() == next_problem->nlp().num_constraints()) {
       warm.warm_start = result.solve.multipliers;
     }

@@ -173,7 +173,9 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
     so.stall_objective_change = positive(s, "stall_objective_change", so.stall_objective_change);
     so.exact_hessian = s.get("exact_hessian", so.exact_hessian);
     so.torque_refinements = s.get("torque_refinements", so.torque_refinements);
-    if (so.torque_refinements < 0) throw InputError(s.where("torque_refinements") + "expected an integer >= 0 (0: off)");
+    if (so.torque_refinements < 0) {
+      throw InputError(s.where("torque_refinements") + "expected an integer >= 0 (0: off)");
+    }
     so.torque_model_tolerance_Nm = positive(s, "torque_model_tolerance_Nm", so.torque_model_tolerance_Nm);
     so.limited_memory_history = s.get("limited_memory_history", so.limited_memory_history);
     if (so.limited_memory_history <= 0) {

@@ -120,6 +120,9 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
   expect_spec_error("right_knee: 1.0", "right_knee: 3.5", {"right_knee", "outside the joint range"});
   expect_spec_error("contacts: [right_toe,", "contacts: [right_thumb,", {"'right_thumb' is not a foot contact"});
   expect_spec_error("angle_deg: 360", "angle_deg: full", {"bad.yaml:", "angle_deg", "expected a number"});
+  expect_spec_error("solver: {", "solver: {torque_refinements: -1, ", {"torque_refinements", "integer >= 0"});
+  expect_spec_error("solver: {", "solver: {torque_model_tolerance_Nm: 0, ", {"torque_model_tolerance_Nm", "positive"});
+  expect_spec_error("solver: {", "solver: {limited_memory_history: 0, ", {"limited_memory_history", "positive"});
 }
 
 }  // namespace
