@@ -60,7 +60,23 @@ Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig
   const int nc = static_cast<int>(model_.contacts.size());
   memo_lo_.resize(n);
   memo_hi_.resize(n);
-  rows_at_dof_.resize(model_.nv);
+  // A row's column of Y lives on its leaf's path to the base: the base, the joint ancestors' runs, the leaf; runs
+  // that touch are merged (a chain numbered in order is one segment with the base).
+  dof_support_.resize(model_.nv);
+  for (int k = 0; k < model_.nv; ++k) {
+    std::vector<ConstraintProblem::Segment>& support = dof_support_[k];
+    support.push_back({0, kBaseDofs});
+    const auto append = [&](int first, int end) {
+      if (support.back().end == first) {
+        support.back().end = end;
+      } else {
+        support.push_back({first, end});
+      }
+    };
+    if (k < kBaseDofs) continue;
+    for (const TreeCholesky::Run& run : factor_.joint_ancestors(k)) append(run.first, run.end);
+    append(k, k + 1);
+  }
   tau_ = VecXd::Zero(model_.nv);
   v_free_ = VecXd::Zero(model_.nv);
   v_next_ = VecXd::Zero(model_.nv);
@@ -208,27 +224,36 @@ void Simulator::build_constraints() {
 
   const int nc = static_cast<int>(row_contact_.size());
   const int ns = static_cast<int>(row_joint_.size());
-  problem_.resize(nc, ns);
+  const int nv = model_.nv;
+  problem_.resize(nc, ns, nv);
   const int m = problem_.rows();
-  if (J_.rows() != 3 * nc) J_.resize(3 * nc, model_.nv);
   if (target_.size() != m) {
-    Y_.resize(model_.nv, m);
     target_.resize(m);
     lambda_.resize(m);
     row_leaf_.resize(m);
-    for (std::vector<int>& rows : rows_at_dof_) rows.reserve(m);
+    problem_.support.resize(m);
   }
-  row_dof_.resize(ns);
+  MatXd& Jt = problem_.Y;  // Jᵀ for now, column by column
   for (int k = 0; k < nc; ++k) {
     const int c = row_contact_[k];
     const ContactPoint& point = model_.contacts[c];
     point_jacobian(model_, data_, point.body, point.p_B, J_point_);
-    J_.middleRows<3>(3 * k).noalias() = row_frame_[k].transpose() * J_point_;
+    const int leaf = point.body > 0 ? Model::v_index(point.body - 1) : kBaseDofs - 1;
+    for (int r = 3 * k; r < 3 * k + 3; ++r) {
+      row_leaf_[r] = leaf;
+      problem_.support[r] = dof_support_[leaf];
+    }
+    // Rows n, t1, t2 of frameᵀ J, on the rows' support only (the solver reads nothing else).
+    for (const ConstraintProblem::Segment& seg : dof_support_[leaf]) {
+      for (int i = seg.first; i < seg.end; ++i) {
+        Jt.block<1, 3>(i, 3 * k) = J_point_.col(i).transpose() * row_frame_[k];
+      }
+    }
     const double gap = report_.contact_distance_m[c];
     double target = gap_target_velocity(gap, dt, cs.slop_m, cs.correction_rate, cs.max_correction_speed_mps);
-    const double approach = -row_frame_[k].col(0).dot(point_velocity(data_, point.body, point.p_B));
-    if (cs.restitution > 0 && approach > cs.restitution_threshold_mps && gap <= 0) {
-      target = std::max(target, cs.restitution * approach);
+    if (cs.restitution > 0 && gap <= 0) {
+      const double approach = -row_frame_[k].col(0).dot(point_velocity(data_, point.body, point.p_B));
+      if (approach > cs.restitution_threshold_mps) target = std::max(target, cs.restitution * approach);
     }
     target_.segment<3>(3 * k) << target, 0, 0;
     problem_.mu[k] = config_.terrain.friction;
@@ -237,7 +262,14 @@ void Simulator::build_constraints() {
   for (int s = 0; s < ns; ++s) {
     const auto [j, kind] = row_joint_[s];
     const int r = 3 * nc + s;
-    row_dof_[s] = {Model::v_index(j), kind == JointRow::UpperStop ? -1.0 : 1.0};
+    const int dof = Model::v_index(j);
+    const double sign = kind == JointRow::UpperStop ? -1.0 : 1.0;
+    row_leaf_[r] = dof;
+    problem_.support[r] = dof_support_[dof];
+    for (const ConstraintProblem::Segment& seg : dof_support_[dof]) {
+      Jt.col(r).segment(seg.first, seg.end - seg.first).setZero();
+    }
+    Jt(dof, r) = sign;
     const double q = q_[Model::q_index(j)];
     const JointLimits& limit = model_.limits[j];
     switch (kind) {
@@ -265,46 +297,16 @@ void Simulator::build_constraints() {
   report_.constraint_rows = m;
 }
 
-void Simulator::assemble_delassus() {
-  const int nv = model_.nv;
-  const int nc3 = 3 * problem_.n_contacts;
+void Simulator::factor_delassus() {
+  MatXd& Y = problem_.Y;
+  // b = J v_free − target, then Y = L⁻ᵀJᵀ column by column: a column lives on its leaf's path (the contact's body's
+  // joint and its ancestors, or a joint row's ±e_leaf) and the base, and L⁻ᵀ keeps it there.
   const int m = problem_.rows();
-  // Y = L⁻ᵀJᵀ column by column: a row's Jacobian lives on its leaf dof (the contact's body's joint, or the joint of
-  // a joint row, which is ±e_leaf) and the leaf's ancestors, and L⁻ᵀ keeps the column there.
-  for (int r = 0; r < nc3; ++r) {
-    const int body = model_.contacts[row_contact_[r / 3]].body;
-    row_leaf_[r] = body > 0 ? Model::v_index(body - 1) : kBaseDofs - 1;
-    Y_.col(r) = J_.row(r).transpose();
-    solve_Lt_path(factor_, Y_.col(r).data(), row_leaf_[r]);
-  }
-  for (int s = 0; s < problem_.n_scalar; ++s) {
-    const auto [dof, sign] = row_dof_[s];
-    row_leaf_[nc3 + s] = dof;
-    Y_.col(nc3 + s).setZero();
-    Y_(dof, nc3 + s) = sign;
-    solve_Lt_path(factor_, Y_.col(nc3 + s).data(), dof);
-  }
-  // G = YᵀY. The base's rows couple every pair: one dense rank-6 product. Below the base a column is nonzero only on
-  // its branch, so the rest is summed dof by dof over the few rows that reach it (lower triangle, then mirrored).
-  MatXd& G = problem_.G;
-  G.setZero();
-  G.selfadjointView<Eigen::Lower>().rankUpdate(Y_.topRows<kBaseDofs>().transpose());
-  for (int i = kBaseDofs; i < nv; ++i) rows_at_dof_[i].clear();
-  for (int r = 0; r < m; ++r) {
-    for (int i = row_leaf_[r]; i >= kBaseDofs; i = factor_.parent[i]) rows_at_dof_[i].push_back(r);
-  }
-  for (int i = kBaseDofs; i < nv; ++i) {
-    const std::vector<int>& rows = rows_at_dof_[i];
-    for (size_t a = 0; a < rows.size(); ++a) {
-      const double y_a = Y_(i, rows[a]);
-      for (size_t b = 0; b <= a; ++b) G(rows[a], rows[b]) += y_a * Y_(i, rows[b]);
-    }
-  }
-  G.triangularView<Eigen::StrictlyUpper>() = G.transpose();
-  // b = J v_free − target.
-  problem_.b.head(nc3).noalias() = J_ * v_free_;
-  for (int s = 0; s < problem_.n_scalar; ++s) problem_.b[nc3 + s] = row_dof_[s].second * v_free_[row_dof_[s].first];
-  problem_.b -= target_;
+  const int nc3 = 3 * problem_.n_contacts;
+  for (int r = 0; r < m; ++r) problem_.b[r] = segment_dot(&Y(0, r), v_free_.data(), problem_.support[r]) - target_[r];
+  // A contact's three rows share their leaf: one walk over the path for the three.
+  for (int r = 0; r < nc3; r += 3) solve_Lt_path3(factor_, &Y(0, r), static_cast<int>(Y.rows()), row_leaf_[r]);
+  for (int r = nc3; r < m; ++r) solve_Lt_path(factor_, &Y(0, r), row_leaf_[r]);
 }
 
 void Simulator::step(std::span<const JointCommand> commands) {
@@ -324,11 +326,11 @@ void Simulator::step(std::span<const JointCommand> commands) {
   const int m = problem_.rows();
   v_next_ = v_free_;
   if (m > 0) {
-    assemble_delassus();
+    factor_delassus();
     report_.solver = solve_pgs(problem_, PgsSettings{config_.contact.max_iterations, config_.contact.tolerance_Ns},
-                               lambda_);
+                               lambda_, pgs_);
     // M⁻¹Jᵀλ = L⁻¹(Yλ).
-    dv_.noalias() = Y_ * lambda_;
+    dv_ = pgs_.y_lambda;
     solve_L(factor_, dv_.data());
     v_next_ += dv_;
   } else {

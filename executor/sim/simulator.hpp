@@ -13,9 +13,9 @@
 ///   2. M (CRBA, rotors included) and C v + g (RNEA) from one kinematics pass, M = LᵀL with the tree's sparsity
 ///      (executor/sim/tree_cholesky.hpp), v_free = v + dt M⁻¹(τ − C v − g);
 ///   3. constraint rows: contact points near a surface, joint stops near a limit, joint Coulomb friction;
-///      Delassus G = J M⁻¹ Jᵀ = YᵀY with Y = L⁻ᵀJᵀ; impulses λ by projected Gauss–Seidel
+///      Delassus G = J M⁻¹ Jᵀ = YᵀY with Y = L⁻ᵀJᵀ (never formed); impulses λ by projected Gauss–Seidel on Y
 ///      (executor/sim/contact_solver.hpp);
-///   4. v⁺ = v_free + M⁻¹ Jᵀ λ;  q⁺ = integrate(q, v⁺ dt);
+///   4. v⁺ = v_free + M⁻¹ Jᵀ λ = v_free + L⁻¹(Yλ);  q⁺ = integrate(q, v⁺ dt);
 ///   5. bus voltage for the next step from the motors' power (the paper's droop law).
 #include <limits>
 #include <span>
@@ -81,8 +81,8 @@ class Simulator {
   TorqueInterval envelope(int j, double qd);
   void apply_actuators(std::span<const JointCommand> commands);
   void build_constraints();
-  /// problem_.G and problem_.b from the rows build_constraints chose.
-  void assemble_delassus();
+  /// problem_.Y = L⁻ᵀJᵀ and problem_.b = J v_free − target from the Jacobian columns build_constraints wrote.
+  void factor_delassus();
   void update_battery();
 
   /// The saturated motor torque at one q-axis current, remembered: below the voltage-limited speed the current limit
@@ -111,19 +111,19 @@ class Simulator {
   TreeCholesky factor_;  ///< M = LᵀL
   VecXd tau_, v_free_, v_next_, dv_;
   Mat3X<double> J_point_;
-  MatXd J_;        ///< 3 × contacts rows × nv: the contact rows of the constraint Jacobian (joint rows are ±e_k)
-  MatXd Y_;        ///< L⁻ᵀ Jᵀ, nv × rows
-  std::vector<int> row_leaf_;                  ///< per row: the deepest dof its Jacobian row reaches
-  std::vector<std::vector<int>> rows_at_dof_;  ///< per dof below the base: the rows whose column of Y reaches it
+  std::vector<int> row_leaf_;  ///< per row: the deepest dof its Jacobian row reaches
+  /// Per dof: the base, its joint ancestors and itself as segments, where a Jacobian row (and its column of
+  /// Y = L⁻ᵀJᵀ) with that leaf can be nonzero.
+  std::vector<std::vector<ConstraintProblem::Segment>> dof_support_;
   VecXd target_;   ///< rows: wanted constraint velocity
   VecXd lambda_;
-  ConstraintProblem problem_;
+  ConstraintProblem problem_;  ///< problem_.Y holds Jᵀ until factor_delassus turns it into L⁻ᵀJᵀ
+  PgsWorkspace pgs_;
   /// Which contact / joint each row block stands for (to carry warm starts and report forces).
   std::vector<int> row_contact_;        ///< per contact block: model contact index
   std::vector<Mat3d> row_frame_;        ///< per contact block: columns n, t1, t2 (world)
   enum class JointRow { Friction, LowerStop, UpperStop };
   std::vector<std::pair<int, JointRow>> row_joint_;  ///< per scalar row: joint and kind
-  std::vector<std::pair<int, double>> row_dof_;      ///< per scalar row: its Jacobian row is sign · e_dof
   std::vector<Vec3d> warm_contact_;     ///< per model contact: impulse (n, t1, t2) of the last step
   VecXd warm_friction_, warm_lower_, warm_upper_;  ///< per joint
   std::vector<double> qd_actuator_, tau_actuator_order_;  ///< actuator-order buffers for the battery model

@@ -25,6 +25,28 @@ void eliminate_Lt(const TreeCholesky& f, double* x, int k) {
   Base(x) -= x_k * ConstBase(u_k);
 }
 
+/// The same step on three columns x, x + stride, x + 2 stride at once (one walk over the ancestors for all three).
+void eliminate_Lt3(const TreeCholesky& f, double* __restrict x, int stride, int k) {
+  double* x1 = x + stride;
+  double* x2 = x + 2 * stride;
+  const double d = f.inverse_diagonal[k];
+  x[k] *= d;
+  x1[k] *= d;
+  x2[k] *= d;
+  const double a0 = x[k], a1 = x1[k], a2 = x2[k];
+  const double* u_k = &f.U(0, k);
+  const auto subtract = [&](int first, int end) {
+    for (int i = first; i < end; ++i) {
+      const double u = u_k[i];
+      x[i] -= a0 * u;
+      x1[i] -= a1 * u;
+      x2[i] -= a2 * u;
+    }
+  };
+  for (const TreeCholesky::Run& run : f.joint_ancestors(k)) subtract(run.first, run.end);
+  subtract(0, kBase);
+}
+
 }  // namespace
 
 TreeCholesky tree_cholesky(const Model& model) {
@@ -101,6 +123,18 @@ void solve_Lt_path(const TreeCholesky& f, double* x, int leaf) {
     }
   }
   Base{x} = (f.base_inverse * ConstBase(x)).eval();
+}
+
+void solve_Lt_path3(const TreeCholesky& f, double* x, int stride, int leaf) {
+  if (leaf >= kBase) {
+    eliminate_Lt3(f, x, stride, leaf);
+    const std::span<const TreeCholesky::Run> path = f.joint_ancestors(leaf);
+    for (auto run = path.rbegin(); run != path.rend(); ++run) {
+      for (int k = run->end - 1; k >= run->first; --k) eliminate_Lt3(f, x, stride, k);
+    }
+  }
+  Eigen::Map<Eigen::Matrix<double, kBase, 3>, 0, Eigen::OuterStride<>> base(x, kBase, 3, Eigen::OuterStride<>(stride));
+  base = (f.base_inverse * base).eval();
 }
 
 void solve_L(const TreeCholesky& f, double* x) {

@@ -48,6 +48,9 @@ void solve_Lt(const TreeCholesky& f, double* x);
 /// The same for x nonzero only on dof `leaf`, its ancestors and the base (a row of a point Jacobian, a unit vector):
 /// the result lives there too, and only that path is visited. leaf < kBase: x lives on the base alone.
 void solve_Lt_path(const TreeCholesky& f, double* x, int leaf);
+/// The same on three such columns x, x + stride, x + 2 stride with one leaf (a contact's normal and tangent rows):
+/// one walk over the path for the three.
+void solve_Lt_path3(const TreeCholesky& f, double* x, int stride, int leaf);
 /// x ← L⁻¹ x (solves L y = x).
 void solve_L(const TreeCholesky& f, double* x);
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "executor/sim/contact_solver.hpp"
 #include "executor/sim/sensors.hpp"
@@ -92,17 +93,19 @@ TEST(ContactSolver, PointMassImpactStopsAndSlidesOnTheCone) {
   // A 2 kg point hits the floor at 1 m/s while sliding at 2 m/s along t1: G = I/m.
   const double mass = 2, mu = 0.5;
   ConstraintProblem p;
-  p.resize(1, 0);
-  p.G = Mat3d::Identity() / mass;
+  p.resize(1, 0, 3);
+  p.Y = Mat3d::Identity() / std::sqrt(mass);
+  const MatXd G = p.Y.transpose() * p.Y;
   p.b << -1, 2, 0;
   p.mu << mu;
   VecXd lambda;
-  const PgsResult r = solve_pgs(p, PgsSettings{}, lambda);
+  PgsWorkspace work;
+  const PgsResult r = solve_pgs(p, PgsSettings{}, lambda, work);
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR(lambda[0], mass * 1.0, 1e-9);        // stops the approach exactly (no restitution)
   EXPECT_NEAR(lambda[1], -mu * lambda[0], 1e-9);   // slides: friction on the cone, opposing the slip
   EXPECT_NEAR(lambda[2], 0, 1e-12);
-  const Vec3d w = p.G * lambda + p.b;
+  const Vec3d w = G * lambda + p.b;
   EXPECT_NEAR(w[0], 0, 1e-9);
   EXPECT_NEAR(w[1], 2 - mu * 1.0, 1e-9);
 }
@@ -111,35 +114,76 @@ TEST(ContactSolver, RedundantContactsShareTheLoad) {
   // The same point twice (as toe + heel rows of a foot are partly redundant): G is singular; PGS still converges and
   // the total impulse is what one contact would take.
   ConstraintProblem p;
-  p.resize(2, 0);
   MatXd J(6, 3);
   J << Mat3d::Identity(), Mat3d::Identity();
-  p.G = J * J.transpose();  // unit mass
+  p.resize(2, 0, 3);
+  p.Y = J.transpose();  // unit mass: G = J Jᵀ
+  const MatXd G = J * J.transpose();
   p.b << -1, 0.1, 0, -1, 0.1, 0;
   p.mu << 1, 1;
   VecXd lambda;
-  const PgsResult r = solve_pgs(p, PgsSettings{1000, 1e-12}, lambda);
+  PgsWorkspace work;
+  const PgsResult r = solve_pgs(p, PgsSettings{1000, 1e-12}, lambda, work);
   EXPECT_TRUE(r.converged);
   EXPECT_NEAR(lambda[0] + lambda[3], 1.0, 1e-9);
   EXPECT_NEAR(lambda[1] + lambda[4], -0.1, 1e-9);  // sticks: μ λ_n is far above what stopping the slip needs
-  const VecXd w = p.G * lambda + p.b;
+  const VecXd w = G * lambda + p.b;
   EXPECT_LT(w.cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((work.y_lambda - p.Y * lambda).norm(), 1e-12);
 }
 
 TEST(ContactSolver, AnisotropicBlockFrictionOpposesTheSlip) {
   // With an anisotropic tangential block, friction on the boundary must oppose the slip velocity (maximal
   // dissipation), which a radial projection of the sticking impulse does not give.
   ConstraintProblem p;
-  p.resize(1, 0);
-  p.G << 1, 0, 0, 0, 4, 1.5, 0, 1.5, 1;
+  p.resize(1, 0, 3);
+  Mat3d G;
+  G << 1, 0, 0, 0, 4, 1.5, 0, 1.5, 1;
+  p.Y = G.llt().matrixU();  // UᵀU = G
   p.b << -1, 3, 2;
   p.mu << 0.3;
   VecXd lambda;
-  solve_pgs(p, PgsSettings{500, 1e-13}, lambda);
-  const Vec3d w = p.G * lambda + p.b;
+  PgsWorkspace work;
+  solve_pgs(p, PgsSettings{500, 1e-13}, lambda, work);
+  const Vec3d w = G * lambda + p.b;
   const Eigen::Vector2d lt(lambda[1], lambda[2]), wt(w[1], w[2]);
   EXPECT_NEAR(lt.norm(), 0.3 * lambda[0], 1e-9);
   EXPECT_NEAR(lt.normalized().dot(wt.normalized()), -1.0, 1e-7);
+}
+
+TEST(ContactSolver, SparseSupportsGiveTheDenseSolution) {
+  // Columns of Y that are zero outside their segments (as on a tree's branches): telling the solver the segments
+  // must not change λ beyond round-off. Two contacts and three scalar rows on a 9-row Y.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  using Segment = ConstraintProblem::Segment;
+  const std::vector<std::vector<Segment>> segments = {{{0, 4}}, {{0, 2}, {6, 9}}, {{0, 2}, {4, 6}}};
+  const std::vector<int> row_segments = {0, 0, 0, 1, 1, 1, 2, 1, 0};
+  ConstraintProblem p;
+  p.resize(2, 3, 9);
+  p.Y.setZero();
+  p.support.resize(p.rows());
+  for (int r = 0; r < p.rows(); ++r) {
+    p.support[r] = segments[row_segments[r]];
+    for (const Segment& s : p.support[r]) {
+      for (int i = s.first; i < s.end; ++i) p.Y(i, r) = uniform(rng);
+    }
+  }
+  for (int r = 0; r < p.rows(); ++r) p.b[r] = uniform(rng);
+  p.b[0] = p.b[3] = -1;  // both contacts approach
+  p.mu << 0.5, 0.8;
+  p.lo << -0.1, -0.2, 0;
+  p.hi << 0.1, 0.2, 1e9;
+  ConstraintProblem dense = p;
+  dense.support.clear();
+  VecXd lambda_sparse, lambda_dense;
+  PgsWorkspace work_sparse, work_dense;
+  const PgsResult rs = solve_pgs(p, PgsSettings{1000, 1e-12}, lambda_sparse, work_sparse);
+  const PgsResult rd = solve_pgs(dense, PgsSettings{1000, 1e-12}, lambda_dense, work_dense);
+  EXPECT_TRUE(rs.converged);
+  EXPECT_EQ(rs.iterations, rd.iterations);
+  EXPECT_LT((lambda_sparse - lambda_dense).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((work_sparse.y_lambda - p.Y * lambda_sparse).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 // ---- config ----
@@ -175,6 +219,13 @@ void expect_tree_cholesky_solves(const Model& model, unsigned seed) {
     solve_Lt_path(f, row.data(), leaf);
     EXPECT_EQ(row, dense) << "leaf " << leaf;
   }
+  // Three columns on one path at once (a contact's rows) equal three single solves.
+  const int leaf = leaf_body + TreeCholesky::kBase - 1;
+  MatXd columns = J.transpose();
+  MatXd single = columns;
+  solve_Lt_path3(f, columns.data(), model.nv, leaf);
+  for (int c = 0; c < 3; ++c) solve_Lt_path(f, &single(0, c), leaf);
+  EXPECT_LT((columns - single).cwiseAbs().maxCoeff(), kSolveTol * single.cwiseAbs().maxCoeff());
   // Not positive definite: refused.
   EXPECT_FALSE(factorize(f, -M));
 }
