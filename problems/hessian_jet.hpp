@@ -3,8 +3,8 @@
 /// (A and B, kJetChunk each) and the mixed second derivatives ∂²/∂A∂B. One evaluation of a function gives one
 /// kJetChunk × kJetChunk block of its Hessian; jet_weighted_hessian (jet_jacobian.hpp) runs the pairs of chunks.
 ///
-/// Why not ceres::Jet<ceres::Jet>: nesting works but spends most of its time copying inner Jets (measured 20× slower
-/// than this flat layout on the kinematics Hessian); here every operation is one fused Eigen expression.
+/// Why not ceres::Jet<ceres::Jet>: nesting works but spends most of its time copying inner Jets (a KD lateral-jump
+/// solve took 41 s of CPU with it, 18 s with this flat layout); here each product is one fused loop.
 #include <cmath>
 
 #include <Eigen/Core>

@@ -42,21 +42,17 @@ void inverse_dynamics_torques(const Model& model, const Trajectory& traj, const 
     v = traj.v.row(k).transpose();
     a = traj.vdot.row(k).transpose();
     forces = traj.contact_f_W.row(k).head(forces.size()).transpose();
-    const VecXd tau = inverse_dynamics_with_contacts(model, data, q, v, a, contacts, forces);
-    VecXd contact_term = VecXd::Zero(model.nv);  // Σ J_c,iᵀ f_i, for the paper's approximation
-    Mat3X<double> J(3, model.nv);
-    for (size_t i = 0; i < contacts.size(); ++i) {
-      const ContactPoint& cp = model.contacts[contacts[i]];
-      const Vec3d f_W = forces.segment<3>(3 * static_cast<Eigen::Index>(i));
-      if (traj.contact_p_W.rows() == N) {
+    forward_kinematics(model, data, q);
+    if (traj.contact_p_W.rows() == N) {
+      for (size_t i = 0; i < contacts.size(); ++i) {
+        const ContactPoint& cp = model.contacts[contacts[i]];
         const Vec3d p_file = traj.contact_p_W.row(k).segment<3>(3 * i).transpose();
         r.max_contact_position_error_m =
             std::max(r.max_contact_position_error_m, (point_position(data, cp.body, cp.p_B) - p_file).norm());
       }
-      if (f_W.isZero(0)) continue;
-      point_jacobian(model, data, cp.body, cp.p_B, J);
-      contact_term.noalias() += J.transpose() * f_W;
     }
+    const VecXd contact_term = contact_generalized_forces(model, data, contacts, forces);  // Σ J_c,iᵀ f_i
+    const VecXd tau = rnea(model, data, q, v, a) - contact_term;
     r.exact_tau.row(k) = tau.tail(n).transpose();
     r.approx_tau.row(k) = -contact_term.tail(n).transpose();
     // Base rows are [moment; force] in base coordinates.
