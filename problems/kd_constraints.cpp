@@ -464,7 +464,10 @@ class FrictionPyramid final : public ContactPairConstraint {
 ///     + [M(q̄) v̇ + h(q̄, v̄)]ⱼ                              (with inertia: every joint, every knot)
 /// where v̇ at knot k is (v_k − v_{k−1})/dt as the plan records it (knot 0 takes knot 1's), and M, h are evaluated at
 /// the knot's linearisation point (q̄, v̄) (ctx.linearisation: the reference, or the last solution when refining),
-/// as the contact Jacobians are linearised about it: rows stay linear in v. Each knot has its own envelope rows
+/// as the contact Jacobians are linearised about it: rows stay linear in v. Flight knots (k > 0, no contact force)
+/// with inertia take the exact inverse dynamics instead, τ = [M(q_k) v̇_k + h(q_k, v_k)]ⱼ (flight_torques): there the
+/// torques are nothing but these terms, a linearisation at the last solution is all model error (it made the front
+/// flip's refinement oscillate), and the exact rows need no contact Jacobian. Each knot has its own envelope rows
 /// (its bus voltage).
 class ActuatorLimits final : public ConstraintSet {
  public:
@@ -490,6 +493,8 @@ class ActuatorLimits final : public ConstraintSet {
       if (in_stance(k)) {
         q.declare_dense(rr, nv(ctx) * k, 1, nv(ctx));
         f.declare_dense(rr, nc3(ctx) * k, 1, nc3(ctx));
+      } else if (exact_at(k)) {
+        q.declare_dense(rr, nv(ctx) * k, 1, nv(ctx));
       }
       if (with_inertia()) {
         const auto [now, before] = acceleration_knots(k);
@@ -513,10 +518,23 @@ class ActuatorLimits final : public ConstraintSet {
       for (int j : leg.joints) hessian_inputs_.nonlinear.push_back(6 + j);
     }
     for (int i = 0; i < nc3(ctx_); ++i) hessian_inputs_.linear.push_back(nv(ctx_) + i);
+    // Exact flight rows over [x_q, v_k, v_{k−1}]: nonlinear in the base rotation, the joints (not the base
+    // position: M and h are translation-invariant) and v_k (h is quadratic in it); v_{k−1} enters through v̇ only,
+    // bilinearly with q.
+    const int n_v = nv(ctx_);
+    flight_inputs_.nonlinear = {0, 1, 2};
+    for (int i = 6; i < 2 * n_v; ++i) flight_inputs_.nonlinear.push_back(i);
+    for (int i = 2 * n_v; i < 3 * n_v; ++i) flight_inputs_.linear.push_back(i);
     for (int k : knots_) {
-      if (!in_stance(k)) continue;
-      declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), nv(ctx_) * k, nv(ctx_));
-      declare_hessian(ctx_.vars.contact_f, ctx_.vars.q).declare_dense(nc3(ctx_) * k, nv(ctx_) * k, nc3(ctx_), nv(ctx_));
+      if (in_stance(k)) {
+        declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
+        declare_hessian(ctx_.vars.contact_f, ctx_.vars.q).declare_dense(nc3(ctx_) * k, n_v * k, nc3(ctx_), n_v);
+      } else if (exact_at(k)) {
+        declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
+        declare_lower(declare_hessian(ctx_.vars.v, ctx_.vars.v), n_v * k, n_v);
+        declare_hessian(ctx_.vars.v, ctx_.vars.q).declare_dense(n_v * k, n_v * k, n_v, n_v);
+        declare_hessian(ctx_.vars.v, ctx_.vars.q).declare_dense(n_v * (k - 1), n_v * k, n_v, n_v);
+      }
     }
   }
 
@@ -528,6 +546,15 @@ class ActuatorLimits final : public ConstraintSet {
       VecXd w = VecXd::Zero(ctx_.model->n_joints);
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].envelope_row.a;
+      }
+      if (exact_at(k)) {
+        const MatXd H_z = jet_weighted_hessian(
+            [&]<class T>(const VecX<T>& z) { return flight_rows<T>(k, z); }, flight_inputs(x, k), w, flight_inputs_);
+        add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_z.topLeftCorner(n_q, n_q)));
+        add_lower(H(ctx_.vars.v, ctx_.vars.v), n_q * k, MatXd(H_z.block(n_q, n_q, n_q, n_q)));
+        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * k, n_q * k, MatXd(H_z.block(n_q, 0, n_q, n_q)));
+        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * (k - 1), n_q * k, MatXd(H_z.block(2 * n_q, 0, n_q, n_q)));
+        continue;  // the (v_k, v_{k−1}) block is zero: v̇ is linear and M does not depend on v
       }
       if (!in_stance(k)) continue;
       VecXd in(n_q + n_f);
@@ -566,6 +593,22 @@ class ActuatorLimits final : public ConstraintSet {
     std::size_t r = 0;
     for (int k : knots_) {
       MatXd d_q, d_f;
+      if (exact_at(k)) {
+        VecXd tau;
+        MatXd d_z;
+        jet_jacobian([&]<class T>(const VecX<T>& z) { return flight_rows<T>(k, z); }, flight_inputs(x, k), tau, d_z);
+        for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+          const Row& row = rows_[r];
+          const int rr = static_cast<int>(r);
+          const double a = row.envelope_row.a, b = row.envelope_row.b;
+          Eigen::RowVectorXd d_now = a * d_z.row(row.joint).segment(n_q, n_q);
+          d_now[6 + row.joint] += b;
+          q.set_block(rr, n_q * k, MatXd(a * d_z.row(row.joint).head(n_q)));
+          v.set_block(rr, n_q * k, MatXd(d_now));
+          v.set_block(rr, n_q * (k - 1), MatXd(a * d_z.row(row.joint).tail(n_q)));
+        }
+        continue;
+      }
       if (in_stance(k)) {
         const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
         const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
@@ -609,11 +652,29 @@ class ActuatorLimits final : public ConstraintSet {
     const auto& s = ctx_.plan->stance[static_cast<std::size_t>(k)];
     return std::any_of(s.begin(), s.end(), [](char c) { return c != 0; });
   }
+  /// Knots whose rows carry the exact inverse dynamics (flight_torques): flight with inertia. Knot 0 has no
+  /// acceleration of its own (it borrows knot 1's), so it keeps the linear rows.
+  bool exact_at(int k) const { return with_inertia() && k > 0 && !in_stance(k); }
+  /// [x_q,k, v_k, v_{k−1}] (dim 3 nv): what an exact flight row reads.
+  VecXd flight_inputs(const VariableValues& x, int k) const {
+    const int n_v = nv(ctx_);
+    VecXd z(3 * n_v);
+    z << x[ctx_.vars.q].segment(n_v * k, n_v), x[ctx_.vars.v].segment(n_v * k, n_v),
+        x[ctx_.vars.v].segment(n_v * (k - 1), n_v);
+    return z;
+  }
+  template <class T>
+  VecX<T> flight_rows(int k, const VecX<T>& z) const {
+    const int n_v = nv(ctx_);
+    return flight_torques<T>(*ctx_.model, ctx_.plan->q_ref[k], VecX<T>(z.head(n_v)), VecX<T>(z.segment(n_v, n_v)),
+                             VecX<T>(z.tail(n_v)), ctx_.plan->dt, workspaces_.get<T>());
+  }
   /// The knots whose velocities form v̇ at knot k: (k, k − 1), and (1, 0) at knot 0.
   static std::pair<int, int> acceleration_knots(int k) { return k == 0 ? std::pair{1, 0} : std::pair{k, k - 1}; }
 
   VecXd torques(const VariableValues& x, int k) const {
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
+    if (exact_at(k)) return flight_rows<double>(k, flight_inputs(x, k));
     VecXd tau = VecXd::Zero(ctx_.model->n_joints);
     if (in_stance(k)) {
       tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(n_q * k, n_q)),
@@ -634,6 +695,7 @@ class ActuatorLimits final : public ConstraintSet {
   std::vector<int> knots_;  // distinct knots in order
   std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
   HessianInputs hessian_inputs_;           // over [x_q, f] of one knot
+  HessianInputs flight_inputs_;            // over [x_q, v_k, v_{k−1}] of one flight knot
   Workspaces workspaces_;
 };
 
@@ -724,6 +786,21 @@ template VecX<ChunkJet> leg_torques(const KdContext&, const std::vector<LegChain
                                   const VecX<ChunkJet>&, Data<ChunkJet>&);
 template VecX<HessianJet> leg_torques(const KdContext&, const std::vector<LegChain>&, int, const VecX<HessianJet>&,
                                   const VecX<HessianJet>&, Data<HessianJet>&);
+
+template <class T>
+VecX<T> flight_torques(const Model& model, const VecXd& q_ref, const VecX<T>& x_q, const VecX<T>& v,
+                       const VecX<T>& v_before, double dt, Data<T>& data) {
+  const VecX<T> q = chart_configuration<T>(model, q_ref, x_q);
+  const VecX<T> vdot = (v - v_before) / T(dt);
+  return rnea(model, data, q, v, vdot).tail(model.n_joints);
+}
+
+template VecX<double> flight_torques(const Model&, const VecXd&, const VecX<double>&, const VecX<double>&,
+                                     const VecX<double>&, double, Data<double>&);
+template VecX<ChunkJet> flight_torques(const Model&, const VecXd&, const VecX<ChunkJet>&, const VecX<ChunkJet>&,
+                                       const VecX<ChunkJet>&, double, Data<ChunkJet>&);
+template VecX<HessianJet> flight_torques(const Model&, const VecXd&, const VecX<HessianJet>&,
+                                         const VecX<HessianJet>&, const VecX<HessianJet>&, double, Data<HessianJet>&);
 
 std::unique_ptr<ConstraintSet> make_centroidal_dynamics(const KdContext& ctx) {
   return std::make_unique<CentroidalDynamics>(ctx);

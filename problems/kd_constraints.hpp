@@ -54,8 +54,9 @@ struct ReferenceInertia {
 std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at);
 
 /// AAKD: each joint's approximate torque inside its linear torque-speed envelope. The paper's form
-/// (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance knots. With inertia: plus M(q_ref) v̇ + h(q_ref,
-/// v_ref) on every joint at every knot, so that push-off accelerations and the limbs' swing in flight are bounded too.
+/// (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance knots. With inertia: plus M(q̄) v̇ + h(q̄, v̄)
+/// on every joint at every stance knot, and the exact flight_torques at flight knots, so that push-off accelerations
+/// and the limbs' swing in flight are bounded too.
 /// `envelopes[k][j]`: joint j's linear envelope at knot k.
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
                                                      std::vector<std::vector<LinearEnvelope>> envelopes,
@@ -68,5 +69,12 @@ std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWei
 template <class T>
 VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
                     const VecX<T>& forces, Data<T>& data);
+
+/// The exact joint torques of a flight knot, [M(q) v̇ + h(q, v)] on the joint rows (dim n), with q from the chart
+/// coordinates x_q (dim nv) about q_ref and v̇ = (v − v_before)/dt, the scheme's backward difference: what
+/// `aakd validate` computes where no contact carries force. Templated for autodiff; `data` is overwritten.
+template <class T>
+VecX<T> flight_torques(const Model& model, const VecXd& q_ref, const VecX<T>& x_q, const VecX<T>& v,
+                       const VecX<T>& v_before, double dt, Data<T>& data);
 
 }  // namespace aakd

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <span>
+#include <sstream>
 
 #include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
@@ -451,10 +452,22 @@ Trajectory KdProblem::to_trajectory(const Eigen::VectorXd& x, const TrajectoryMe
   // v̇ by the scheme's backward differences (the last sample repeats: a plan ends at touchdown).
   for (int k = 1; k < K; ++k) traj.vdot.row(k) = (traj.v.row(k) - traj.v.row(k - 1)) / plan_.dt;
   if (K > 1) traj.vdot.row(0) = traj.vdot.row(1);
-  // tau: the torques the AAKD model predicts (with its inertial part unless the spec turns it off), for KD plans too.
+  // tau: the torques the AAKD model predicts (with its inertial part unless the spec turns it off), for KD plans too:
+  // at stance knots linearised about the linearisation point, at flight knots exact (make_actuator_limits).
   if (spec_.actuator_inertia && K > 1) {
     const std::vector<ReferenceInertia> inertia = reference_inertia(model_, linearisation_);
-    for (int k = 0; k < K; ++k) traj.tau.row(k) += inertia[k].torques(traj.vdot.row(k).transpose()).transpose();
+    Data<double> data(model_);
+    for (int k = 0; k < K; ++k) {
+      const bool flight = std::none_of(plan_.stance[k].begin(), plan_.stance[k].end(), [](char c) { return c != 0; });
+      if (flight && k > 0) {
+        traj.tau.row(k) = flight_torques<double>(model_, plan_.q_ref[k], VecXd(vals[ids_.q].segment(nv * k, nv)),
+                                                 VecXd(vals[ids_.v].segment(nv * k, nv)),
+                                                 VecXd(vals[ids_.v].segment(nv * (k - 1), nv)), plan_.dt, data)
+                              .transpose();
+      } else {
+        traj.tau.row(k) += inertia[k].torques(traj.vdot.row(k).transpose()).transpose();
+      }
+    }
   }
   return traj;
 }
@@ -495,15 +508,42 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
                                                 traj.contact_f_W.row(k).transpose())
                      .tail(model.n_joints));
   };
-  const auto model_error = [&](const Trajectory& traj) {
-    double worst = 0;
+  // Where the model misses most: (error, knot, joint).
+  struct ModelGap {
+    double error_Nm = 0;
+    int knot = -1, joint = -1;
+  };
+  const auto model_gap = [&](const Trajectory& traj) {
+    ModelGap worst;
     for (int k = 0; k < traj.samples(); ++k) {
-      worst = std::max(worst, (exact_torques(traj, k) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff());
+      int j = 0;
+      const double e = (exact_torques(traj, k) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff(&j);
+      if (e > worst.error_Nm) worst = {e, k, j};
     }
     return worst;
   };
   std::vector<double> volts(static_cast<std::size_t>(problem->knots().num_knots), voltage);
   const bool refine = spec.planner == PlannerKind::AAKD;
+  // The record of each solve (PlanResult::rounds); the gap is filled in once the solution is known.
+  const auto record = [&](const SolveResult& solve, int iterations, double wall_s, const Trajectory* previous) {
+    const Trajectory traj = problem->to_trajectory(solve.x, metadata);
+    const ModelGap gap = model_gap(traj);
+    RefinementRound r;
+    r.model_error_Nm = gap.error_Nm;
+    r.worst_knot = gap.knot;
+    r.worst_joint = gap.joint;
+    r.min_bus_voltage_V = *std::min_element(volts.begin(), volts.end());
+    r.iterations = iterations;
+    r.wall_time_s = wall_s;
+    if (previous != nullptr) {
+      r.max_joint_step_rad =
+          (traj.q.rightCols(model.n_joints) - previous->q.rightCols(model.n_joints)).cwiseAbs().maxCoeff();
+    }
+    result.rounds.push_back(r);
+  };
+  if (refine && result.solve.succeeded()) {
+    record(result.solve, result.solve.iterations, result.solve.wall_time_s, nullptr);
+  }
   for (int round = 0; refine && result.solve.succeeded() && round < spec.solver.torque_refinements; ++round) {
     const Trajectory traj = problem->to_trajectory(result.solve.x, metadata);
     TorqueModelCorrection next_correction;
@@ -535,6 +575,8 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       warm.warm_start = result.solve.multipliers;
     }
     SolveResult next = solve_with_ipopt(next_problem->nlp(), warm, progress);
+    const int round_iterations = next.iterations;
+    const double round_wall_s = next.wall_time_s;
     next.iterations += result.solve.iterations;
     next.wall_time_s += result.solve.wall_time_s;
     ++result.refinement_rounds;
@@ -547,6 +589,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     result.solve = std::move(next);
     problem = std::move(next_problem);
     volts = std::move(next_correction.bus_voltage_V);
+    record(result.solve, round_iterations, round_wall_s, &traj);
   }
   metadata.motion_spec_yaml = spec.text;
   metadata.solver_status = result.solve.ipopt_status;
@@ -562,8 +605,21 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   metadata.notes["planner"] = to_string(spec.planner);
   metadata.notes["motion"] = spec.name;
   result.trajectory = problem->to_trajectory(result.solve.x, metadata);
-  result.torque_model_error_Nm = model_error(result.trajectory);
+  result.torque_model_error_Nm = model_gap(result.trajectory).error_Nm;
   result.trajectory.metadata.solver_statistics["torque_model_error_Nm"] = result.torque_model_error_Nm;
+  // One line per solve in the plan's notes: whether (and where) the refinement settles.
+  std::ostringstream log;
+  for (std::size_t i = 0; i < result.rounds.size(); ++i) {
+    const RefinementRound& r = result.rounds[i];
+    log << (i == 0 ? "solve" : "round ") << (i == 0 ? "" : std::to_string(i)) << ": model error " << r.model_error_Nm
+        << " N·m";
+    if (r.worst_joint >= 0) {
+      log << " (" << model.joint_names[static_cast<std::size_t>(r.worst_joint)] << ", knot " << r.worst_knot << ")";
+    }
+    log << ", max joint step " << r.max_joint_step_rad << " rad, lowest envelope " << r.min_bus_voltage_V << " V, "
+        << r.iterations << " iterations, " << r.wall_time_s << " s\n";
+  }
+  if (!result.rounds.empty()) result.trajectory.metadata.notes["refinement"] = log.str();
   return result;
 }
 

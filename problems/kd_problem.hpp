@@ -112,11 +112,24 @@ class KdProblem {
   KdVariables ids_;
 };
 
+/// One solve of the AAKD refinement (the first is the paper's single solve), for the record: where its torque model
+/// missed the exact inverse dynamics most and how far the solution moved from the previous one.
+struct RefinementRound {
+  double model_error_Nm = 0;     ///< max over knots and joints of |exact inverse dynamics − the model's τ|
+  int worst_knot = -1;           ///< where that maximum sits
+  int worst_joint = -1;          ///< model joint index
+  double max_joint_step_rad = 0; ///< max |Δq| of a joint angle from the previous solution (0 for the first solve)
+  double min_bus_voltage_V = 0;  ///< lowest envelope voltage this solve used
+  int iterations = 0;            ///< Ipopt iterations of this solve
+  double wall_time_s = 0;        ///< and its wall time
+};
+
 struct PlanResult {
   SolveResult solve;       ///< the last solve; iterations and wall_time_s summed over the refinement rounds
   Trajectory trajectory;   ///< filled when the solve succeeded
   int refinement_rounds = 0;         ///< AAKD re-solves with a corrected torque model (spec.solver.torque_refinements)
   double torque_model_error_Nm = 0;  ///< max over knots and joints of |exact inverse dynamics − the plan's tau|
+  std::vector<RefinementRound> rounds;  ///< AAKD: the first solve, then one entry per refinement round that solved
 };
 
 /// Solves the spec's planning problem. `progress` is called once per Ipopt iteration.

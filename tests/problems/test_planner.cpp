@@ -4,8 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
+#include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
 #include "models/error.hpp"
 #include "models/io.hpp"
@@ -87,6 +89,33 @@ TEST(Formulation, LinearisedTorquesEqualExactContactTorquesAtTheReference) {
   for (const LegChain& leg : problem.legs()) {
     for (int j : leg.joints) EXPECT_NEAR(tau[j], expected[6 + j], 1e-9) << model.joint_names[j];
   }
+}
+
+TEST(Formulation, FlightTorquesAreTheExactInverseDynamics) {
+  // At flight knots the AAKD rows carry M(q) v̇ + h(q, v) exactly, wherever the point is (not only at the
+  // linearisation point): the plan's tau there is what the validator computes, so the refinement has nothing to fix.
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  const MotionSpec spec = short_spec("aakd");
+  KdProblem problem(model, spec, &actuators, set.battery.open_circuit_voltage_V);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.1);
+  VecXd x = problem.nlp().initial_point();
+  for (int i = 0; i < x.size(); ++i) x[i] += noise(rng);
+  const Trajectory t = problem.to_trajectory(x, metadata_for(model, TrajectoryKind::Plan));
+  const KnotPlan& plan = problem.knots();
+  Data<double> data(model);
+  int flight_knots = 0;
+  for (int k = 1; k < plan.num_knots; ++k) {
+    if (std::count(plan.stance[k].begin(), plan.stance[k].end(), 1) > 0) continue;
+    ++flight_knots;
+    const VecXd exact = inverse_dynamics_with_contacts(model, data, t.q.row(k).transpose(), t.v.row(k).transpose(),
+                                                       t.vdot.row(k).transpose(), plan.contacts,
+                                                       VecXd::Zero(t.contact_f_W.cols()));  // bounded to 0 in flight
+    for (int j = 0; j < model.n_joints; ++j) EXPECT_NEAR(t.tau(k, j), exact[6 + j], 1e-9) << "knot " << k;
+  }
+  EXPECT_GE(flight_knots, 2);
 }
 
 TEST(MotionSpecFile, ShippedMotionsLoad) {
