@@ -31,6 +31,9 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
   EXPECT_LE(plan.torque_model_error_Nm, spec.solver.torque_model_tolerance_Nm);
   const TorqueValidation verdict = validate_torques(model, JointActuatorModel(actuators), plan.trajectory);
   EXPECT_TRUE(verdict.ok()) << verdict.violation_count() << " torque violations";
+  const JointValidation& tightest = verdict.worst_joint();
+  std::cout << GetParam() << ": validate " << (verdict.ok() ? "PASS" : "FAIL") << ", smallest margin "
+            << tightest.worst_margin_Nm << " N·m (" << tightest.joint << " at t = " << tightest.worst_time_s << " s)\n";
 
   const Trajectory& t = plan.trajectory;
   Data<double> data(model);
@@ -81,8 +84,10 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
 }
 
 // The motions whose convergence has been verified with this formulation; the others are planned by
-// scripts/bench-planner.sh and join the list once they converge reliably (issue 4's note).
-INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion, ::testing::Values("spin180", "forward_jump"));
+// scripts/bench-planner.sh and join the list once they converge reliably (issue 4's note; the back flip's first
+// solve stalls, docs/motion-spec.md).
+INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion,
+                         ::testing::Values("spin180", "forward_jump", "lateral_jump", "frontflip"));
 
 }  // namespace
 }  // namespace aakd
