@@ -98,6 +98,7 @@ Trial run_trial(const Model& model, const ActuatorSet& actuators, const Trajecto
   LandingControllerSettings settings;
   settings.estimator.ground_height_m = base.terrain.ground_height;  // the controller does not know the shift
   LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), settings);
+  controller.set_actuators(actuators);
   if (options.cheat) {
     controller.set_state_source([&sim](VecXd& q, VecXd& v) {
       q = sim.q();
@@ -202,6 +203,7 @@ int run_execute_on_robot(const ExecuteOptions& options) {
   get_sample(plan, 0, first);
   const LandingTarget target = landing_target_of(plan);
   LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), LandingControllerSettings{});
+  controller.set_actuators(actuators);
 
   RobotRunOptions run;
   run.start_pose = first.q.tail(model.n_joints);

@@ -16,6 +16,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// The torque the drivers can command: the gearbox output, friction acting after it (as in the simulator).
+constexpr EnvelopeOptions kDriverEnvelope{.friction = false};
+
 double elapsed_us(Clock::time_point since) {
   return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
 }
@@ -129,13 +132,34 @@ void LandingController::update(const SensorReadings& readings, std::span<JointCo
   limit_requests(readings, commands);
 }
 
+void LandingController::set_actuators(const ActuatorSet& actuators) {
+  actuators_.emplace(actuators, kDriverEnvelope);
+  actuator_of_joint_.clear();
+  for (const std::string& joint : model_.joint_names) actuator_of_joint_.push_back(actuators_->index_of(joint));
+}
+
 void LandingController::limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const {
   for (int j = 0; j < model_.n_joints; ++j) {
     const double effort = model_.limits[j].effort;
     if (!(effort > 0)) continue;
+    double lo = -effort, hi = effort;
+    if (actuators_) {
+      const TorqueInterval envelope =
+          actuators_->torque_limits(actuator_of_joint_[static_cast<size_t>(j)], readings.qd_joint[j],
+                                    readings.bus_voltage_V);
+      if (envelope.controllable) {
+        lo = std::max(lo, envelope.min);
+        hi = std::min(hi, envelope.max);
+      }
+    }
+    // The margin is a fraction of the rated torque, so it does not vanish where the envelope closes at speed.
+    const double margin = (1 - settings_.request_fraction) * effort;
+    lo += margin;
+    hi -= margin;
+    if (lo > hi) lo = hi = 0.5 * (lo + hi);
     JointCommand& c = commands[static_cast<size_t>(j)];
     const double request = driver_torque(c, readings.q_joint[j], readings.qd_joint[j]);
-    c.tau_ff += std::clamp(request, -effort, effort) - request;
+    c.tau_ff += std::clamp(request, lo, hi) - request;
   }
 }
 
@@ -168,7 +192,15 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   cmd.track_posture = true;
   cmd.q_joint_des = sample_.q.tail(n);
   cmd.qd_joint_des = sample_.v.size() > 0 ? VecXd(sample_.v.tail(n)) : VecXd::Zero(n);
-  cmd.qdd_joint_des.resize(0);
+  // The plan's joint accelerations feed the posture task forward (the PD alone lags the push-off). Not the torso's
+  // angular or the CoM's acceleration: measured on the lateral jump's campaign (30 trials) they cut the success rate
+  // from 73 % (joints only) to 47 % and 20 %: at liftoff the plan's torso rate jumps within one knot, and following
+  // it leaves the robot rotating in flight (touchdown roll and pitch 0.19 and 0.22 rad against 0.06 and 0.02).
+  if (sample_.vdot.size() == model_.nv) {
+    cmd.qdd_joint_des = sample_.vdot.tail(n);
+  } else {
+    cmd.qdd_joint_des.resize(0);
+  }
   send_wbic(commands);
 }
 
@@ -179,12 +211,23 @@ void LandingController::flight(double t, std::span<JointCommand> commands) {
   if (in_plan) sample_at(*plan_, t, sample_);
   // Legs: the foot placement (foot_placement.hpp), blended in before the plan's end.
   const double w = std::clamp((t - (plan_end - settings_.placement_lead_s)) / settings_.placement_ramp_s, 0.0, 1.0);
+  placed_before_ = placed_joints_;
   if (w > 0) {
     centroidal_dynamics(model_, data_, q_, v_);
     placement_.place(q_, data_.h_G.tail<3>() / model_.total_mass(), placed_joints_);
   } else {
     placed_joints_ = in_plan ? VecXd(sample_.q.tail(n)) : target_.joints;  // the placement starts from here
   }
+  // The placed legs' rate, so that the PD follows a moving target instead of damping against it (q̇_des = 0 left
+  // the hips 0.04–0.07 rad behind the placement at touchdown). Clamped: while the search converges over its first
+  // ticks the placement jumps (up to 0.6 rad in a tick).
+  const bool rate_known = placed_before_.size() == n && last_flight_s_ >= 0 && t > last_flight_s_;
+  const double max_rate = settings_.max_placement_rate_radps;
+  placed_rate_.setZero(n);
+  if (rate_known) {
+    placed_rate_ = ((placed_joints_ - placed_before_) / (t - last_flight_s_)).cwiseMax(-max_rate).cwiseMin(max_rate);
+  }
+  last_flight_s_ = t;
   for (int j = 0; j < n; ++j) {
     JointCommand& c = commands[static_cast<size_t>(j)];
     c.tau_ff = 0;  // in free fall the joints carry no gravity load
@@ -192,7 +235,7 @@ void LandingController::flight(double t, std::span<JointCommand> commands) {
     const double nominal_rate = in_plan && sample_.v.size() > 0 ? sample_.v[Model::v_index(j)] : 0.0;
     const double wj = placement_.places(j) ? w : 0.0;
     c.q_des = (1 - wj) * nominal + wj * placed_joints_[j];
-    c.qd_des = (1 - wj) * nominal_rate;
+    c.qd_des = (1 - wj) * nominal_rate + wj * placed_rate_[j];
     c.kp = settings_.flight_kp;
     c.kd = settings_.flight_kd;
   }

@@ -24,6 +24,7 @@
 #include "executor/landing/phase_machine.hpp"
 #include "executor/landing/state_estimator.hpp"
 #include "executor/landing/wbic.hpp"
+#include "models/actuators.hpp"
 #include "trajectories/trajectory.hpp"
 
 namespace aakd {
@@ -45,6 +46,12 @@ struct LandingControllerSettings {
   /// is its own (wrong) placement: the blend is complete before it ends so that its weight is gone at touchdown.
   double placement_lead_s = 0.15;
   double placement_ramp_s = 0.1;
+  /// Largest rate (rad/s) fed forward from the placement's motion; the lateral jump's reaches 2.5 rad/s.
+  double max_placement_rate_radps = 5;
+  /// Driver requests are capped at this fraction of the rated torque: the drivers run their PD on their own
+  /// encoder readings, which differ from the controller's by the sensor noise (kd·σ_q̇ ≈ 0.1 N·m), so a request
+  /// capped exactly at the rating lands above it half the time.
+  double request_fraction = 0.99;  ///< landing: track the MPC's horizontal CoM (below orientation, above ω̄)
 };
 
 /// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
@@ -89,6 +96,11 @@ class LandingController : public Controller {
   void start(const SensorReadings& readings) override;
   void update(const SensorReadings& readings, std::span<JointCommand> commands) override;
 
+  /// The drivers' torque-speed envelope: with it every request is kept inside the envelope at the encoder speed and
+  /// the reported bus voltage, without it inside the rated torque (URDF effort) only. Throws InputError when the
+  /// set has no actuator for a joint of the model.
+  void set_actuators(const ActuatorSet& actuators);
+
   /// Debugging: read the state from here (e.g. the simulator's truth) instead of the estimator (`--cheat`).
   void set_state_source(std::function<void(VecXd& q, VecXd& v)> source) { state_source_ = std::move(source); }
 
@@ -104,7 +116,8 @@ class LandingController : public Controller {
   void flight(double t, std::span<JointCommand> commands);
   void land(double t, std::span<JointCommand> commands);
   /// Keeps every driver's torque request (feed-forward + PD at the current encoder readings) within the joint's
-  /// rated torque by moving the feed-forward: the motor cannot give more, and the plan's flight can ask for more
+  /// envelope (set_actuators) or rated torque, request_fraction of it, by moving the feed-forward: the motor cannot
+  /// give more, and the plan's flight can ask for more
   /// (forward jump: the shoulders' PD asked 235 % of the envelope tracking the plan's arm swing reversal of
   /// −12.5 → +9 rad/s in 30 ms after liftoff).
   void limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const;
@@ -127,8 +140,12 @@ class LandingController : public Controller {
   Data<double> data_;
   FootPlacement placement_;
   VecXd placed_joints_;  ///< the flight's leg placement (warm start of the next tick)
+  VecXd placed_before_, placed_rate_;  ///< the last tick's placement; the placement's rate (rad/s)
+  double last_flight_s_ = -1;          ///< plan time of the last flight tick
   Vec3d p_guess_, v_guess_;
   std::function<void(VecXd&, VecXd&)> state_source_;
+  std::optional<JointActuatorModel> actuators_;
+  std::vector<size_t> actuator_of_joint_;  ///< model joint → actuators_ index
 
   VecXd q_, v_;
   double clock_offset_s_ = 0;  ///< plan time − backend time, fixed at start()

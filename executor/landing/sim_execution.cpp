@@ -16,6 +16,9 @@ namespace {
 
 /// Envelope limits below this (N·m) are treated as zero-width (the ratio would be meaningless).
 constexpr double kMinLimit_Nm = 1e-6;
+/// Relative slack of the torque criterion: the controller caps requests exactly at the rated torque, which can
+/// land a rounding error above it (1 + 2e-16); a real excess is far larger.
+constexpr double kTorqueRatioRounding = 1e-9;
 
 }  // namespace
 
@@ -119,7 +122,7 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
                              out.nominal_height_m, criteria.height_tolerance_m);
   } else if (out.max_slide_m > criteria.max_slide_m) {
     out.reason = fmt::format("a foot slid {:.3f} m (limit {:.2f})", out.max_slide_m, criteria.max_slide_m);
-  } else if (worst_ratio > criteria.max_torque_ratio) {
+  } else if (worst_ratio > criteria.max_torque_ratio * (1 + kTorqueRatioRounding)) {
     out.reason = fmt::format("torque request {:.0f} % of the envelope", 100 * worst_ratio);
   } else {
     out.standing = true;

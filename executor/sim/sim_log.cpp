@@ -75,10 +75,12 @@ TrajectoryMetadata log_metadata(const Simulator& sim, const std::string& produce
 
 SimLogWriter::SimLogWriter(const std::filesystem::path& csv_path, const Simulator& sim, const std::string& producer,
                            const std::map<std::string, std::string>& notes)
-    : contact_points_(sim.contact_points()) {
+    : contact_points_(sim.contact_points()), data_(sim.model()) {
   ChannelSet channels;
   channels.v = channels.vdot = channels.tau = true;
   channels.contact_active = channels.contact_p_W = channels.contact_f_W = true;
+  // The CoM and momentum the landing is judged by, beside the plan's own (the report plots both).
+  channels.com_p_W = channels.com_v_W = channels.h_G = true;
   channels.extra = true;
   TrajectoryMetadata metadata = log_metadata(sim, producer, notes);
   const Model& model = sim.model();
@@ -90,6 +92,9 @@ SimLogWriter::SimLogWriter(const std::filesystem::path& csv_path, const Simulato
   sample_.contact_active.resize(nc);
   sample_.contact_p_W.resize(3 * nc);
   sample_.contact_f_W.resize(3 * nc);
+  sample_.com_p_W.resize(3);
+  sample_.com_v_W.resize(3);
+  sample_.h_G.resize(6);
   sample_.extra.resize(static_cast<int>(metadata.extra_channels.size()));
   writer_ = std::make_unique<TrajectoryLogWriter>(csv_path, std::move(metadata), channels);
 }
@@ -107,6 +112,10 @@ void SimLogWriter::append(const Simulator& sim, std::span<const JointCommand> co
   sample_.v = sim.v();
   sample_.vdot = r.vdot;
   sample_.tau = r.tau_actuator;
+  centroidal_dynamics(model, data_, sim.q(), sim.v());
+  sample_.com_p_W = data_.com;
+  sample_.h_G = data_.h_G;
+  sample_.com_v_W = data_.h_G.tail<3>() / model.total_mass();
   for (std::size_t k = 0; k < contact_points_.size(); ++k) {
     const int c = contact_points_[k];
     sample_.contact_active[k] = r.contact_normal_force_N[c] > 0 ? 1 : 0;

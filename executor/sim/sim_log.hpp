@@ -17,6 +17,7 @@
 #include <string>
 
 #include "executor/controller.hpp"
+#include "models/dynamics.hpp"
 #include "trajectories/trajectory.hpp"
 
 namespace aakd {
@@ -40,6 +41,7 @@ class SimLogWriter {
   std::unique_ptr<TrajectoryLogWriter> writer_;
   TrajectorySample sample_;
   std::vector<int> contact_points_;
+  Data<double> data_;  ///< for the CoM and centroidal momentum channels
 };
 
 }  // namespace aakd
