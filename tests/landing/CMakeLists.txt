@@ -5,3 +5,4 @@ aakd_test(test_landing_estimator SOURCES test_state_estimator.cpp LIBS aakd_exec
 aakd_test(test_landing_drop SOURCES test_drop.cpp LIBS aakd_executor LABELS e2e)
 aakd_test(test_landing_mpc_regression SOURCES test_landing_mpc_regression.cpp ../qp/ipopt_qp_oracle.cpp LIBS aakd_executor)
 aakd_test(test_landing_hard SOURCES test_hard_landing.cpp LIBS aakd_executor LABELS e2e)
+aakd_test(test_landing_requests SOURCES test_request_limits.cpp LIBS aakd_executor)
