@@ -13,7 +13,8 @@
 /// Constraint sets (each a class in kd_constraints.cpp): centroidal dynamics, kinematic agreement (r = CoM(q),
 /// c_i = FK_i(q), h = A_CAM(q) v), backward-Euler integration, stationary stance contacts, linearised friction
 /// pyramid, terrain (bounds), terminal set (bounds) and, for AAKD, the actuator envelope on the approximate
-/// torques τ ≈ −Sⱼ Σ J_c,iᵀ f_i with leg Jacobians linearised in hip yaw, hip ab/ad and ankle.
+/// torques τ ≈ −Sⱼ Σ J_c,iᵀ f_i with leg Jacobians linearised in hip yaw, hip ab/ad and ankle (plus, with
+/// actuator_inertia, M v̇ + h: linearised at stance knots, exact at flight knots).
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,8 +63,8 @@ struct KdVariables {
 };
 
 /// Where the AAKD torque model is linearised, per knot: the leg Jacobians in hip yaw, hip ab/ad and ankle, and the
-/// inertial term M(q̄) v̇ + h(q̄, v̄). The first solve uses the reference (the paper); refinement rounds the last
-/// solution.
+/// inertial term M(q̄) v̇ + h(q̄, v̄) of stance knots (flight knots use the exact M(q) v̇ + h(q, v)). The first solve
+/// uses the reference (the paper); refinement rounds the last solution.
 struct TorqueLinearisation {
   std::vector<VecXd> q;  ///< dim nq each
   std::vector<VecXd> v;  ///< dim nv each

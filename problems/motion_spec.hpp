@@ -60,8 +60,9 @@ struct MotionSpec {
   std::string name;
   std::filesystem::path robot;             ///< robot URDF, resolved against the spec's folder
   PlannerKind planner = PlannerKind::AAKD;
-  /// AAKD torque model: true adds M(q_ref) v̇ + h(q_ref, v_ref) to the paper's −SᵀJᵀf and bounds every joint at every
-  /// knot (docs/motion-spec.md); false is the paper's formulation.
+  /// AAKD torque model: true adds M(q̄) v̇ + h(q̄, v̄) (q̄, v̄: the reference, or the last solution when refining) to
+  /// the paper's −SᵀJᵀf at stance knots, uses the exact M(q) v̇ + h(q, v) at flight knots, and bounds every joint at
+  /// every knot (docs/motion-spec.md); false is the paper's formulation.
   bool actuator_inertia = true;
   double knot_dt_s = 0.025;                ///< knot spacing (s)
   std::vector<PhaseSpec> phases;

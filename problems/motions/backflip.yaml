@@ -5,7 +5,10 @@ robot: ../../models/robots/mit_humanoid.urdf
 planner: aakd
 knot_dt_s: 0.025
 phases:
-  - {name: takeoff, duration_s: 0.35, contacts: [right_toe, right_heel, left_toe, left_heel]}
+  # 0.45 s of push-off, not 0.35 as the other motions: in 0.35 s the KD plan asks 14 kW of the battery at liftoff
+  # (knees 250 N·m at 17 rad/s, hip pitch on its −1.5 rad stop) and AAKD's first solve stalls in restoration; over
+  # 0.45 s it converges (docs/motion-spec.md).
+  - {name: takeoff, duration_s: 0.45, contacts: [right_toe, right_heel, left_toe, left_heel]}
   - {name: flight, duration_s: 0.50, contacts: []}
 initial:
   base_xy: [0.0, 0.0]

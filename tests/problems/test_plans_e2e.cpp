@@ -83,11 +83,9 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
   EXPECT_NEAR(turned, spec.rotation_angle, 2 * spec.orientation_tolerance + 0.05);
 }
 
-// The motions whose convergence has been verified with this formulation; the others are planned by
-// scripts/bench-planner.sh and join the list once they converge reliably (issue 4's note; the back flip's first
-// solve stalls, docs/motion-spec.md).
+// Every shipped motion (a motion joins once its convergence has been verified with this formulation, issue 4).
 INSTANTIATE_TEST_SUITE_P(Motions, ShippedMotion,
-                         ::testing::Values("spin180", "forward_jump", "lateral_jump", "frontflip"));
+                         ::testing::Values("spin180", "forward_jump", "lateral_jump", "frontflip", "backflip"));
 
 }  // namespace
 }  // namespace aakd
