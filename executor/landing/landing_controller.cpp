@@ -321,6 +321,7 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
 }
 
 void LandingController::send_wbic(std::span<JointCommand> commands) {
+  wbic_.settings().gains = phases_.phase() == ExecutionPhase::Takeoff ? settings_.wbic.gains : settings_.landing_gains;
   const auto start = Clock::now();
   const WbicOutput& out = wbic_.compute(q_, v_, wbic_cmd_);
   timings_.wbic_us.push_back(elapsed_us(start));

@@ -14,6 +14,7 @@
 ///
 /// Without a plan it starts in flight toward a given landing posture, feet placed (the drop test).
 #include <chrono>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -29,8 +30,20 @@
 
 namespace aakd {
 
+/// The landing's WBIC gains: the takeoff's with a stiffer torso orientation task, critically damped. Measured over 50
+/// trials of the campaign: success 68 → 74 % (KD forward jump) and 80 → 84 % (KD lateral jump) going from kp 100
+/// to 200; 25 and 1600 are worse on both. The touchdown comes with the torso pitched back 0.3–0.4 rad (the legs
+/// swing forward to their placement in flight) and righting it late lets the CoM run over the toes.
+inline WbicGains landing_wbic_gains() {
+  WbicGains g;
+  g.kp_orientation = 200;
+  g.kd_orientation = 2 * std::sqrt(g.kp_orientation);
+  return g;
+}
+
 struct LandingControllerSettings {
-  WbicSettings wbic;
+  WbicSettings wbic;  ///< the takeoff uses wbic.gains
+  WbicGains landing_gains = landing_wbic_gains();  ///< landing and standing
   LandingMpcSettings mpc;
   StateEstimatorSettings estimator;
   PhaseMachineSettings phases;
