@@ -518,13 +518,11 @@ class ActuatorLimits final : public ConstraintSet {
       for (int j : leg.joints) hessian_inputs_.nonlinear.push_back(6 + j);
     }
     for (int i = 0; i < nc3(ctx_); ++i) hessian_inputs_.linear.push_back(nv(ctx_) + i);
-    // Exact flight rows over [x_q, v_k, v_{k−1}]: nonlinear in the base rotation, the joints (not the base
-    // position: M and h are translation-invariant) and v_k (h is quadratic in it); v_{k−1} enters through v̇ only,
-    // bilinearly with q.
+    // Exact flight rows, second order over [x_q, v_k] with v̇ held (hessian()): nonlinear in the base rotation, the
+    // joints (not the base position: M and h are translation-invariant) and v_k (h is quadratic in it).
     const int n_v = nv(ctx_);
     flight_inputs_.nonlinear = {0, 1, 2};
     for (int i = 6; i < 2 * n_v; ++i) flight_inputs_.nonlinear.push_back(i);
-    for (int i = 2 * n_v; i < 3 * n_v; ++i) flight_inputs_.linear.push_back(i);
     for (int k : knots_) {
       if (in_stance(k)) {
         declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
@@ -548,13 +546,33 @@ class ActuatorLimits final : public ConstraintSet {
         w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].envelope_row.a;
       }
       if (exact_at(k)) {
-        const MatXd H_z = jet_weighted_hessian(
-            [&]<class T>(const VecX<T>& z) { return flight_rows<T>(k, z); }, flight_inputs(x, k), w, flight_inputs_);
-        add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_z.topLeftCorner(n_q, n_q)));
-        add_lower(H(ctx_.vars.v, ctx_.vars.v), n_q * k, MatXd(H_z.block(n_q, n_q, n_q, n_q)));
-        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * k, n_q * k, MatXd(H_z.block(n_q, 0, n_q, n_q)));
-        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * (k - 1), n_q * k, MatXd(H_z.block(2 * n_q, 0, n_q, n_q)));
-        continue;  // the (v_k, v_{k−1}) block is zero: v̇ is linear and M does not depend on v
+        // wᵀτ = wᵀS[M(q) v̇ + h(q, v_k)] with v̇ = (v_k − v_{k−1})/dt. Second order over [x_q, v_k] with v̇ held
+        // (21 passes instead of 33 with v_{k−1} as an input); v̇'s only cross term is with q, ∂(M(q) Sᵀw)/∂q / dt
+        // (M symmetric), one first-order Jacobian. The (v_k, v_{k−1}) and (v_{k−1}, v_{k−1}) blocks are zero.
+        const VecXd z = flight_inputs(x, k);
+        const VecXd vdot = (z.segment(n_q, n_q) - z.tail(n_q)) / ctx_.plan->dt;
+        const MatXd H_qv = jet_weighted_hessian(
+            [&]<class T>(const VecX<T>& y) {
+              return flight_torques_at<T>(k, VecX<T>(y.head(n_q)), VecX<T>(y.tail(n_q)), vdot.cast<T>());
+            },
+            VecXd(z.head(2 * n_q)), w, flight_inputs_);
+        VecXd u = VecXd::Zero(n_q);
+        u.tail(ctx_.model->n_joints) = w;
+        VecXd Mu;
+        MatXd d_Mu;
+        jet_jacobian(
+            [&]<class T>(const VecX<T>& xq) {
+              const VecX<T> q = chart_configuration<T>(*ctx_.model, ctx_.plan->q_ref[k], xq);
+              return VecX<T>(rnea_no_gravity(*ctx_.model, workspaces_.get<T>(), q, VecX<T>(VecX<T>::Zero(n_q)),
+                                             VecX<T>(u.cast<T>())));
+            },
+            VecXd(z.head(n_q)), Mu, d_Mu);
+        d_Mu /= ctx_.plan->dt;
+        add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_qv.topLeftCorner(n_q, n_q)));
+        add_lower(H(ctx_.vars.v, ctx_.vars.v), n_q * k, MatXd(H_qv.bottomRightCorner(n_q, n_q)));
+        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * k, n_q * k, MatXd(H_qv.bottomLeftCorner(n_q, n_q) + d_Mu));
+        add_dense(H(ctx_.vars.v, ctx_.vars.q), n_q * (k - 1), n_q * k, MatXd(-d_Mu));
+        continue;
       }
       if (!in_stance(k)) continue;
       VecXd in(n_q + n_f);
@@ -663,6 +681,13 @@ class ActuatorLimits final : public ConstraintSet {
         x[ctx_.vars.v].segment(n_v * (k - 1), n_v);
     return z;
   }
+  /// The exact flight torques at knot k for chart coordinates x_q, velocity v and a given v̇ (dim nv each).
+  template <class T>
+  VecX<T> flight_torques_at(int k, const VecX<T>& x_q, const VecX<T>& v, const VecX<T>& vdot) const {
+    const Model& m = *ctx_.model;
+    const VecX<T> q = chart_configuration<T>(m, ctx_.plan->q_ref[k], x_q);
+    return rnea(m, workspaces_.get<T>(), q, v, vdot).tail(m.n_joints);
+  }
   template <class T>
   VecX<T> flight_rows(int k, const VecX<T>& z) const {
     const int n_v = nv(ctx_);
@@ -695,7 +720,7 @@ class ActuatorLimits final : public ConstraintSet {
   std::vector<int> knots_;  // distinct knots in order
   std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
   HessianInputs hessian_inputs_;           // over [x_q, f] of one knot
-  HessianInputs flight_inputs_;            // over [x_q, v_k, v_{k−1}] of one flight knot
+  HessianInputs flight_inputs_;            // over [x_q, v_k] of one flight knot (v̇ held)
   Workspaces workspaces_;
 };
 
