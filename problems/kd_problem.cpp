@@ -399,7 +399,14 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
       auto [it, fresh] = fits.try_emplace(volts);
       if (fresh) {
         for (int j = 0; j < n; ++j) {
-          it->second.push_back(actuators->linear_envelope(actuators->index_of(model.joint_names[j]), volts));
+          LinearEnvelope e = actuators->linear_envelope(actuators->index_of(model.joint_names[j]), volts);
+          // a τ + b q̇ ≤ c bounds τ by (c − b q̇)/a; the fraction s scales that limit: a τ + s b q̇ ≤ s c.
+          for (LinearTorqueSpeedRow& row : e.rows) {
+            if (row.a == 0) continue;  // a speed row
+            row.b *= spec.planning_torque_fraction;
+            row.c *= spec.planning_torque_fraction;
+          }
+          it->second.push_back(std::move(e));
         }
       }
       envelopes.push_back(it->second);

@@ -138,6 +138,11 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   }
   spec.planning_bus_voltage_V = root.get("planning_bus_voltage_V", 0.0);
   if (spec.planning_bus_voltage_V < 0) throw InputError(root.where("planning_bus_voltage_V") + "expected >= 0");
+  spec.planning_torque_fraction = root.get("planning_torque_fraction", 1.0);
+  if (!(spec.planning_torque_fraction > 0 && spec.planning_torque_fraction <= 1)) {
+    throw InputError(root.where("planning_torque_fraction") + "expected a fraction in (0, 1], got " +
+                     std::to_string(spec.planning_torque_fraction));
+  }
 
   if (root.has("weights")) {
     YamlMap w = root.map("weights");

@@ -84,6 +84,9 @@ struct MotionSpec {
   Terrain terrain;
   double friction_margin = 1.0 / 1.41421356237;  ///< planner μ = terrain μ × margin (inscribed pyramid)
   double planning_bus_voltage_V = 0;       ///< bus voltage for the AAKD envelope; 0 = the battery's open circuit
+  /// AAKD plans each joint within this fraction of its envelope torque at every speed, in (0, 1]: headroom for the
+  /// controller's feedback (a plan on the envelope leaves none); `aakd validate` still judges the full envelope.
+  double planning_torque_fraction = 1.0;
   TrackingWeights weights;
   PlannerSolverOptions solver;
 

@@ -118,6 +118,46 @@ TEST(Formulation, FlightTorquesAreTheExactInverseDynamics) {
   EXPECT_GE(flight_knots, 2);
 }
 
+TEST(Formulation, TorqueFractionScalesTheEnvelopeRows) {
+  // planning_torque_fraction s turns a τ + b q̇ ≤ c into a τ + s b q̇ ≤ s c: the torque limit at every speed times s.
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  MotionSpec full = short_spec("aakd");
+  MotionSpec reduced = full;
+  constexpr double kFraction = 0.9;
+  reduced.planning_torque_fraction = kFraction;
+  KdProblem a(model, full, &actuators, set.battery.open_circuit_voltage_V);
+  KdProblem b(model, reduced, &actuators, set.battery.open_circuit_voltage_V);
+  auto actuator_rows = [](const KdProblem& p, const VecXd& x) {
+    for (const auto& c : p.nlp().constraints()) {
+      if (c->name() != "actuator_limits") continue;
+      VecXd lower(c->num_rows()), upper(c->num_rows()), g(c->num_rows());
+      c->bounds(lower, upper);
+      c->values(p.nlp().view(x.data()), g);
+      return std::pair{upper, g};
+    }
+    ADD_FAILURE() << "no actuator_limits";
+    return std::pair{VecXd(), VecXd()};
+  };
+  // At rest (v = 0, so q̇ = 0 and v̇ = 0) the rows read a τ alike; only the bounds scale.
+  VecXd x = a.nlp().initial_point();
+  x.segment(a.nlp().variable_offset(a.ids().v), a.ids().v.size).setZero();
+  const auto [upper_a, g_a] = actuator_rows(a, x);
+  const auto [upper_b, g_b] = actuator_rows(b, x);
+  ASSERT_EQ(upper_a.size(), upper_b.size());
+  EXPECT_LT((upper_b - kFraction * upper_a).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((g_b - g_a).cwiseAbs().maxCoeff(), 1e-9);
+  // Moving, the difference is the speed term's: (1 − s) b q̇, linear in the speeds (twice the speeds, twice the gap).
+  VecXd x1 = a.nlp().initial_point(), x2 = x1;
+  const int v0 = a.nlp().variable_offset(a.ids().v);
+  x2.segment(v0, a.ids().v.size) *= 2;
+  const VecXd gap1 = actuator_rows(a, x1).second - actuator_rows(b, x1).second;
+  const VecXd gap2 = actuator_rows(a, x2).second - actuator_rows(b, x2).second;
+  EXPECT_GT(gap1.cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((gap2 - 2 * gap1).cwiseAbs().maxCoeff(), 1e-9 * (1 + gap1.cwiseAbs().maxCoeff()));
+}
+
 TEST(MotionSpecFile, ShippedMotionsLoad) {
   for (const char* name : {"frontflip", "backflip", "spin180", "forward_jump", "lateral_jump"}) {
     const MotionSpec spec = load_motion_spec(kMotions / (std::string(name) + ".yaml"));
@@ -152,6 +192,8 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
   expect_spec_error("solver: {", "solver: {torque_refinements: -1, ", {"torque_refinements", "integer >= 0"});
   expect_spec_error("solver: {", "solver: {torque_model_tolerance_Nm: 0, ", {"torque_model_tolerance_Nm", "positive"});
   expect_spec_error("solver: {", "solver: {limited_memory_history: 0, ", {"limited_memory_history", "positive"});
+  expect_spec_error("friction: 0.8", "friction: 0.8\nplanning_torque_fraction: 1.2",
+                    {"bad.yaml:", "planning_torque_fraction", "fraction in (0, 1]"});
 }
 
 }  // namespace
