@@ -44,7 +44,7 @@ Vec3d FootPlacement::target(int i, const Vec3d& com_W, const Vec3d& comdot_W, do
   const Vec3d r = Eigen::AngleAxisd(yaw_rad, Vec3d::UnitZ()) * offset_[static_cast<size_t>(i)];
   Vec3d p = com_W + r;
   // The touchdown impulse (ground force ∝ offset, as for the pendulum) kills |v_z|/h per metre of offset on top.
-  p.head<2>() += comdot_W.head<2>() / (omega0_ + std::max(-comdot_W.z(), 0.0) / height_);
+  p.head<2>() += comdot_W.head<2>() / (omega0_ + settings_.impact_braking_gain * std::max(-comdot_W.z(), 0.0) / height_);
   return p;
 }
 

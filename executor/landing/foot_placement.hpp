@@ -9,7 +9,7 @@
 /// robot falls; a 0.4 m/s sideways drop onto feet under the hips has its capture point 2 cm outside the outer foot
 /// and falls the other way. Here every foot point i is placed at
 ///
-///   p_i = c + v_xy/(ω₀ + |v_z|/h) + R_z(ψ) r_i   (horizontal; height: standing in the landing posture)
+///   p_i = c + v_xy/(ω₀ + k|v_z|/h) + R_z(ψ) r_i   (horizontal; height: standing in the landing posture)
 ///
 /// r_i being the point's offset from the CoM when standing in the landing posture (yaw 0) and ψ the torso yaw, so
 /// that at touchdown the capture point is where the CoM is when standing, the centre of the feet. The |v_z|/h term
@@ -30,6 +30,12 @@ struct FootPlacementSettings {
   int iterations_per_tick = 3;     ///< Gauss–Newton steps per controller tick (warm-started: converges over ticks)
   double damping = 1e-3;           ///< λ of (JᵀJ + λ²I), m: keeps steps bounded near a straight knee
   double max_step_rad = 0.2;       ///< largest joint change per iteration
+  /// k in v_xy/(ω₀ + k|v_z|/h). The landing's vertical impulse is more than m|v_z|: the legs also carry the weight
+  /// while they brake, so an offset brakes more than |v_z|/h of horizontal speed. Measured on the campaign (50
+  /// trials, seeds 0–49 / 100–149): k = 1 → 1.5 takes the lateral jump from 84 / 82 % to 98 / 94 % and leaves the
+  /// forward jump at 74–80 / 68–72 % (k 0.5, 0.75, 1.25, 1.75, 2, 3, 4: lateral 54, 68, 90, 98, 98, 92, 80 %, forward
+  /// 54, 64, 82, 76, 70, 32, 22 %).
+  double impact_braking_gain = 1.5;
 };
 
 class FootPlacement {
