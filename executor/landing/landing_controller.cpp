@@ -193,9 +193,9 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   cmd.q_joint_des = sample_.q.tail(n);
   cmd.qd_joint_des = sample_.v.size() > 0 ? VecXd(sample_.v.tail(n)) : VecXd::Zero(n);
   // The plan's joint accelerations feed the posture task forward (the PD alone lags the push-off). Not the torso's
-  // angular or the CoM's acceleration: measured on the lateral jump's campaign (30 trials) they cut the success rate
-  // from 73 % (joints only) to 47 % and 20 %: at liftoff the plan's torso rate jumps within one knot, and following
-  // it leaves the robot rotating in flight (touchdown roll and pitch 0.19 and 0.22 rad against 0.06 and 0.02).
+  // angular or the CoM's acceleration: on the lateral jump's campaign (30 trials) none / q̈ / ω̇ / r̈ / all three
+  // gave 67 / 73 / 47 / 20 / 43 %: at liftoff the plan's torso rate jumps within one knot, and following it leaves
+  // the robot rotating in flight (touchdown roll and pitch 0.19 and 0.22 rad against 0.06 and 0.02).
   if (sample_.vdot.size() == model_.nv) {
     cmd.qdd_joint_des = sample_.vdot.tail(n);
   } else {

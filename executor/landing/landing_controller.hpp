@@ -61,10 +61,10 @@ struct LandingControllerSettings {
   double placement_ramp_s = 0.1;
   /// Largest rate (rad/s) fed forward from the placement's motion; the lateral jump's reaches 2.5 rad/s.
   double max_placement_rate_radps = 5;
-  /// Driver requests are capped at this fraction of the rated torque: the drivers run their PD on their own
-  /// encoder readings, which differ from the controller's by the sensor noise (kd·σ_q̇ ≈ 0.1 N·m), so a request
-  /// capped exactly at the rating lands above it half the time.
-  double request_fraction = 0.99;  ///< landing: track the MPC's horizontal CoM (below orientation, above ω̄)
+  /// Driver requests stay (1 − request_fraction) × rated torque inside the envelope (or the rating): the drivers
+  /// run their PD on their own encoder readings, which differ from the controller's by the sensor noise
+  /// (kd·σ_q̇ ≈ 0.1 N·m), so a request capped exactly at the edge lands above it half the time.
+  double request_fraction = 0.99;
 };
 
 /// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
@@ -128,9 +128,9 @@ class LandingController : public Controller {
   void takeoff(double t, std::span<JointCommand> commands);
   void flight(double t, std::span<JointCommand> commands);
   void land(double t, std::span<JointCommand> commands);
-  /// Keeps every driver's torque request (feed-forward + PD at the current encoder readings) within the joint's
-  /// envelope (set_actuators) or rated torque, request_fraction of it, by moving the feed-forward: the motor cannot
-  /// give more, and the plan's flight can ask for more
+  /// Keeps every driver's torque request (feed-forward + PD at the current encoder readings) inside the joint's
+  /// envelope (set_actuators; else its rated torque), less the request_fraction margin, by moving the feed-forward:
+  /// the motor cannot give more, and the plan's flight can ask for more
   /// (forward jump: the shoulders' PD asked 235 % of the envelope tracking the plan's arm swing reversal of
   /// −12.5 → +9 rad/s in 30 ms after liftoff).
   void limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const;

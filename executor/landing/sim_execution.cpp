@@ -16,8 +16,8 @@ namespace {
 
 /// Envelope limits below this (N·m) are treated as zero-width (the ratio would be meaningless).
 constexpr double kMinLimit_Nm = 1e-6;
-/// Relative slack of the torque criterion: the controller caps requests exactly at the rated torque, which can
-/// land a rounding error above it (1 + 2e-16); a real excess is far larger.
+/// Relative slack of the torque criterion: a request moved exactly onto a limit can land a rounding error above it
+/// (1 + 2e-16); a real excess is far larger.
 constexpr double kTorqueRatioRounding = 1e-9;
 
 }  // namespace

@@ -56,6 +56,8 @@ TEST(ShippedLanding, LateralJumpKdLandsAndKeepsItsCampaignRate) {
   const nlohmann::json run = nlohmann::json::parse(out);
   EXPECT_EQ(code, 0) << out;
   EXPECT_TRUE(run["standing"].get<bool>()) << run["reason"];
+  // Measured: roll −0.006, pitch −0.0002 rad, slide 0.02 mm; the bounds are a quarter and two fifths of the
+  // landing criteria's (0.2 rad, 5 cm), as in test_landing_hard.
   EXPECT_LT(std::abs(run["final_roll_rad"].get<double>()), 0.05);
   EXPECT_LT(std::abs(run["final_pitch_rad"].get<double>()), 0.05);
   EXPECT_LT(run["max_slide_m"].get<double>(), 0.02);
