@@ -54,6 +54,24 @@ void BM_Hessian(benchmark::State& state) {
 }
 BENCHMARK(BM_Hessian)->ArgName("aakd")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+/// One term's share of BM_Hessian (AAKD front flip): which constraint set the time goes to.
+void BM_TermHessian(benchmark::State& state) {
+  Fixture f(true);
+  Problem& nlp = f.problem->nlp();
+  const Eigen::VectorXd x = nlp.initial_point();
+  const Eigen::VectorXd multipliers = Eigen::VectorXd::Ones(nlp.num_constraints());
+  const auto c = static_cast<std::size_t>(state.range(0));
+  ConstraintSet& term = *nlp.constraints()[c];
+  state.SetLabel(term.name());
+  const Eigen::Map<const Eigen::VectorXd> lambda(multipliers.data() + nlp.row_offset(static_cast<int>(c)),
+                                                 term.num_rows());
+  for (auto _ : state) {
+    term.hessian_blocks().set_zero();
+    term.hessian(nlp.view(x.data()), lambda, term.hessian_blocks());
+  }
+}
+BENCHMARK(BM_TermHessian)->ArgName("term")->DenseRange(0, 5)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace aakd
 

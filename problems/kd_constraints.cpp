@@ -5,6 +5,7 @@
 
 #include "models/dynamics.hpp"
 #include "problems/jet_jacobian.hpp"
+#include "problems/model_branches.hpp"
 
 namespace aakd {
 
@@ -49,6 +50,44 @@ class Workspaces {
   mutable Data<ChunkJet> jacobian_;
   mutable Data<HessianJet> hessian_;
 };
+
+/// A branch of the model (model_branches.hpp) with its own workspaces.
+struct Branch {
+  explicit Branch(ModelBranch b) : branch(std::move(b)), workspaces(branch.model) {}
+  ModelBranch branch;
+  Workspaces workspaces;
+};
+std::vector<Branch> make_branches(const Model& model) {
+  std::vector<Branch> out;
+  for (ModelBranch& b : model_branches(model)) out.emplace_back(std::move(b));
+  return out;
+}
+
+/// [x restricted to the branch] for each block of nv entries of x (a stack of tangent-layout vectors).
+VecXd restrict_blocks(const ModelBranch& br, const VecXd& x, int nv) {
+  const int blocks = static_cast<int>(x.size()) / nv, nb = br.model.nv;
+  VecXd out(blocks * nb);
+  for (int i = 0; i < blocks; ++i) out.segment(i * nb, nb) = br.restrict_tangent(VecXd(x.segment(i * nv, nv)));
+  return out;
+}
+/// H += a branch's Hessian H_b over the same stack of blocks (nv entries each in H, the branch's nv in H_b).
+void add_branch_hessian(MatXd& H, const ModelBranch& br, const MatXd& H_b, int nv) {
+  const int nb = br.model.nv;
+  const auto full = [&](int i) { return (i / nb) * nv + br.full_tangent_index(i % nb); };
+  for (int j = 0; j < H_b.cols(); ++j)
+    for (int i = 0; i < H_b.rows(); ++i) H(full(i), full(j)) += H_b(i, j);
+}
+/// Hessian inputs of `blocks` stacked branch tangent vectors: the base rotation and joints of the first (never the
+/// base position, which none of the branch sums depends on nonlinearly), every entry of the others.
+HessianInputs branch_inputs(const ModelBranch& br, int blocks) {
+  const int nb = br.model.nv;
+  HessianInputs in;
+  for (int i = 0; i < blocks * nb; ++i) {
+    if (i >= 3 && i < 6) continue;
+    in.nonlinear.push_back(i);
+  }
+  return in;
+}
 
 // ---------------------------------------------------------------------------------------------------------------
 /// m r̈ = Σ f + m g and ḣ = Σ (c_i − r) × f_i at every knot (the linear rows divided by m: units of m/s²).
@@ -133,7 +172,16 @@ class KinematicAgreement final : public KnotConstraint {
   explicit KinematicAgreement(const KdContext& ctx)
       : KnotConstraint("kinematic_agreement", ctx.plan->num_knots, 3 + 3 * ctx.n_contacts() + 3),
         ctx_(ctx),
-        workspaces_(*ctx.model) {
+        workspaces_(*ctx.model),
+        branches_(make_branches(*ctx.model)),
+        branch_contacts_(branches_.size()) {
+    for (int slot = 0; slot < ctx.n_contacts(); ++slot) {
+      const int body = ctx.model->contacts[ctx.plan->contacts[slot]].body;
+      for (std::size_t b = 0; b < branches_.size(); ++b) {
+        // A contact on the base goes with the first branch (every branch holds the base).
+        if (branches_[b].branch.body_of(body) > 0 || (body == 0 && b == 0)) branch_contacts_[b].push_back(slot);
+      }
+    }
     const int rows = rows_per_knot();
     const int h_row = rows - 3;
     for (int k = 0; k < num_knots(); ++k) {
@@ -195,21 +243,54 @@ class KinematicAgreement final : public KnotConstraint {
     for (int a = 0; a < nc3(ctx_); ++a) cp.at(3 + a, nc3(ctx_) * k + a) = 1;
   }
 
+  /// Branch b's share of the kinematics at its chart coordinates x_b (dim b's nv) and velocity v_b: [Σ m_i c_i over
+  /// its bodies (3), the positions of its foot contacts (3 each), its angular momentum about the world origin (3),
+  /// its linear momentum (3)], world frame. Summed over the branches these give the CoM, the contact points and
+  /// h_G = k_O − c × p.
+  template <class T>
+  VecX<T> branch_kinematics(int k, std::size_t index, const VecX<T>& x_b, const VecXd& v_b) const {
+    const ModelBranch& br = branches_[index].branch;
+    const std::vector<int>& slots = branch_contacts_[index];
+    const Model& m = br.model;
+    const VecX<T> q = chart_configuration<T>(m, br.restrict_configuration(ctx_.plan->q_ref[k]), x_b);
+    Data<T>& data = branches_[index].workspaces.get<T>();
+    forward_kinematics(m, data, q, VecX<T>(v_b.cast<T>()));
+    Vec3<T> first_moment = Vec3<T>::Zero(), k_O = Vec3<T>::Zero(), p = Vec3<T>::Zero();
+    for (int i = 0; i < m.n_bodies; ++i) {
+      const Inertia<T>& I = data.I_body[i];
+      const Transform<T>& X = data.X_world[i];
+      first_moment += I.mass * X.r + X.E.transpose() * I.h;
+      const Vec6<T> h_W = X.apply_transpose(Vec6<T>(I * data.v[i]));
+      k_O += ang(h_W);
+      p += lin(h_W);
+      if (i == 0) continue;
+      // The rotor: rotational inertia only (models/model.hpp), placed in the parent (rotor_X_world = X_rotor X_parent).
+      const Vec6<T> h_rotor = data.I_rotor[i] * data.v_rotor[i];
+      k_O += ang(data.X_world[m.parent[i]].apply_transpose(data.X_rotor[i].apply_transpose(h_rotor)));
+    }
+    VecX<T> out(9 + 3 * static_cast<int>(slots.size()));
+    out.template head<3>() = first_moment;
+    int row = 3;
+    for (int slot : slots) {
+      const ContactPoint& c = ctx_.model->contacts[ctx_.plan->contacts[slot]];
+      out.template segment<3>(row) = point_position(data, br.body_of(c.body), Vec3<T>(c.p_B.cast<T>()));
+      row += 3;
+    }
+    out.template segment<3>(row) = k_O;
+    out.template segment<3>(row + 3) = p;
+    return out;
+  }
+
   void knot_hessian(int k, const VariableValues& x, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
     const Model& m = *ctx_.model;
     const int n = nv(ctx_);
     const VecXd x_q = x[ctx_.vars.q].segment(n * k, n);
     const VecXd v = x[ctx_.vars.v].segment(n * k, n);
-    // g = (centroidal variables) − kinematics(q, v): Σλ∇²g = −Σλ∇²kinematics; it is linear in v.
-    // The base position enters linearly (the CoM and points translate with it, h is about the CoM).
-    HessianInputs inputs;
-    for (int i = 0; i < n; ++i) {
-      if (i < 3 || i >= 6) inputs.nonlinear.push_back(i);
-    }
-    const MatXd H_qq = jet_weighted_hessian([&]<class T>(const VecX<T>& xq) { return kinematics<T>(k, xq, v); },
-                                            x_q, -lambda, inputs);
-    add_lower(H(ctx_.vars.q, ctx_.vars.q), n * k, H_qq);
-    // ∂²(−λ_hᵀ A_CAM(q) v)/∂v∂q = −∂(A_CAM(q)ᵀ λ_h)/∂q.
+    // g = (centroidal variables) − kinematics(q, v): Σλ∇²g = Σμ∇²kinematics with μ = −λ; it is linear in v.
+    const VecXd mu = -lambda;
+    const Vec3d mu_c = mu.head<3>(), mu_h = mu.tail<3>();
+    // First order, all bodies at once: A_CAM(q)ᵀ λ_h (its q-Jacobian is the (v, q) block), and the CoM c and the
+    // linear momentum p = m ċ with their q-Jacobians U and W (the coupling below).
     const Vec3d lambda_h = lambda.tail<3>();
     VecXd value;
     MatXd d_q;
@@ -217,15 +298,48 @@ class KinematicAgreement final : public KnotConstraint {
         [&]<class T>(const VecX<T>& xq) {
           Data<T>& data = workspaces_.get<T>();
           centroidal_momentum_matrix(m, data, chart_configuration<T>(m, ctx_.plan->q_ref[k], xq));
-          return VecX<T>(data.A_G.template topRows<3>().transpose() * lambda_h.cast<T>());
+          VecX<T> out(n + 6);
+          out << data.A_G.template topRows<3>().transpose() * lambda_h.cast<T>(), data.com,
+              data.A_G.template bottomRows<3>() * v.cast<T>();
+          return out;
         },
         x_q, value, d_q);
-    add_dense(H(ctx_.vars.v, ctx_.vars.q), n * k, n * k, -d_q);
+    // ∂²(−λ_hᵀ A_CAM(q) v)/∂v∂q = −∂(A_CAM(q)ᵀ λ_h)/∂q.
+    add_dense(H(ctx_.vars.v, ctx_.vars.q), n * k, n * k, MatXd(-d_q.topRows(n)));
+    // Second order, branch by branch (model_branches.hpp): the CoM, the contact points and k_O are sums over bodies;
+    // h_G = k_O − c × p couples the branches through c and p, whose second derivatives are branch sums too. The base
+    // position enters every row linearly (h_G not at all): no second derivatives.
+    const Vec3d c = value.segment<3>(n), p = value.segment<3>(n + 3);
+    const Vec3d w_moment = (mu_c - p.cross(mu_h)) / m.total_mass(), w_momentum = -mu_h.cross(c);
+    MatXd H_qq = MatXd::Zero(n, n);
+    for (std::size_t b = 0; b < branches_.size(); ++b) {
+      const ModelBranch& br = branches_[b].branch;
+      const std::vector<int>& slots = branch_contacts_[b];
+      VecXd w(9 + 3 * static_cast<int>(slots.size()));
+      w.head<3>() = w_moment;
+      for (std::size_t i = 0; i < slots.size(); ++i) w.segment<3>(3 + 3 * static_cast<int>(i)) = mu.segment<3>(3 + 3 * slots[i]);
+      w.tail<6>() << mu_h, w_momentum;
+      const VecXd v_b = br.restrict_tangent(v);
+      const MatXd H_b = jet_weighted_hessian(
+          [&]<class T>(const VecX<T>& x_b) { return branch_kinematics<T>(k, b, x_b, v_b); }, br.restrict_tangent(x_q),
+          w, branch_inputs(br, 1));
+      add_branch_hessian(H_qq, br, H_b, n);
+    }
+    // The cross-branch part of −μ_hᵀ(c × p): −μ_hᵀ(∂_i c × ∂_j p + ∂_j c × ∂_i p) = Uᵢᵀ[μ_h]× Wⱼ + Uⱼᵀ[μ_h]× Wᵢ over
+    // the inputs above (the base position's share cancels against k_O's, which the branch passes leave out).
+    MatXd U = d_q.middleRows(n, 3), W = d_q.middleRows(n + 3, 3);
+    U.middleCols<3>(3).setZero();
+    W.middleCols<3>(3).setZero();
+    const MatXd cross = U.transpose() * skew<double>(mu_h) * W;
+    H_qq += cross + cross.transpose();
+    add_lower(H(ctx_.vars.q, ctx_.vars.q), n * k, H_qq);
   }
 
  private:
   KdContext ctx_;
   Workspaces workspaces_;
+  mutable std::vector<Branch> branches_;
+  std::vector<std::vector<int>> branch_contacts_;  // per branch: the foot contact slots on it
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -458,6 +572,55 @@ class FrictionPyramid final : public ContactPairConstraint {
 };
 
 // ---------------------------------------------------------------------------------------------------------------
+/// Adds one leg's linearised torques −J_lᵀ f (full joint indices) into tau, with `data` holding the placements of
+/// the linearisation point (the linearised joints at their expansion point, the others as they are) of a model
+/// whose body body_index(b) is full-model body b; angle(j) is full-model joint j's angle as optimised.
+template <class T, class BodyIndex, class JointAngle>
+void add_leg_torques(const KdContext& ctx, const LegChain& leg, int k, const Data<T>& data, BodyIndex body_index,
+                     JointAngle angle, const VecX<T>& forces, VecX<T>& tau) {
+  const Model& m = *ctx.model;
+  const VecXd& q_lin = ctx.linearisation->q[k];  // the expansion point of the linearised joints
+  const std::size_t nl = leg.joints.size();
+  std::vector<Vec3<T>> axis(nl), origin(nl);
+  for (std::size_t l = 0; l < nl; ++l) {
+    const int b = Model::body_of_joint(leg.joints[l]);
+    axis[l] = data.X_world[body_index(b)].E.transpose() * m.axis[b].template cast<T>();
+    origin[l] = data.X_world[body_index(b)].r;
+  }
+  for (int slot : leg.contact_slots) {
+    const ContactPoint& c = m.contacts[ctx.plan->contacts[slot]];
+    const Vec3<T> p = point_position(data, body_index(c.body), Vec3<T>(c.p_B.cast<T>()));
+    const Vec3<T> f = forces.template segment<3>(3 * slot);
+    for (std::size_t l = 0; l < nl; ++l) {
+      Vec3<T> J = axis[l].cross(Vec3<T>(p - origin[l]));
+      const Vec3<T> J0 = J;
+      // First-order terms in the linearised joints: ∂J_l/∂q_m = a_l × (a_m × (p − o_m)) when l is at or above m,
+      // a_m × J_l below it (the subchain after m rotates rigidly about a_m).
+      for (std::size_t mm = 0; mm < nl; ++mm) {
+        if (!leg.linearised[mm]) continue;
+        const int jm = leg.joints[mm];
+        const T delta = angle(jm) - T(q_lin[Model::q_index(jm)]);
+        const Vec3<T> dJ = l <= mm ? Vec3<T>(axis[l].cross(Vec3<T>(axis[mm].cross(Vec3<T>(p - origin[mm])))))
+                                   : Vec3<T>(axis[mm].cross(J0));
+        J += dJ * delta;
+      }
+      tau[leg.joints[l]] -= J.dot(f);
+    }
+  }
+}
+
+/// Chart coordinates x (dim model.nv) with the leg's linearised joints at their expansion point; `local(j)` is the
+/// index in x of full-model joint j.
+template <class T, class LocalIndex>
+VecX<T> at_expansion_point(const KdContext& ctx, const LegChain& leg, int k, VecX<T> x, LocalIndex local) {
+  const VecXd& q_lin = ctx.linearisation->q[k];
+  for (std::size_t l = 0; l < leg.joints.size(); ++l) {
+    if (leg.linearised[l]) x[6 + local(leg.joints[l])] = T(q_lin[Model::q_index(leg.joints[l])]);
+  }
+  return x;
+}
+
+
 /// AAKD: a·τ_j + b·q̇_j ≤ c for each joint j and each torque row of its linear envelope, at each knot, with τ the
 /// approximate joint torque
 ///   τ ≈ −Sⱼ Σ J_c,iᵀ f_i                                   (the paper: legs, stance knots; leg_torques)
@@ -484,7 +647,8 @@ class ActuatorLimits final : public ConstraintSet {
         rows_(std::move(rows)),
         knots_(std::move(knots)),
         inertia_(std::move(inertia)),
-        workspaces_(*ctx.model) {
+        workspaces_(*ctx.model),
+        branches_(make_branches(*ctx.model)) {
     SparseBlock& q = declare_jacobian(ctx.vars.q);
     SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
     SparseBlock& v = declare_jacobian(ctx.vars.v);
@@ -511,18 +675,15 @@ class ActuatorLimits final : public ConstraintSet {
   /// The leg torques are nonlinear in q and bilinear in (q, f) at stance knots; the rest of a row is linear.
   void declare_hessians() {
     provide_zero_hessian();
-    // The torques depend on the base rotation and the leg joints (not on the base position or the arms), and
-    // linearly on the forces.
-    hessian_inputs_.nonlinear = {0, 1, 2};
     for (const LegChain& leg : legs_) {
-      for (int j : leg.joints) hessian_inputs_.nonlinear.push_back(6 + j);
+      int branch = -1;
+      for (std::size_t b = 0; b < branches_.size(); ++b) {
+        if (branches_[b].branch.body_of(Model::body_of_joint(leg.joints.front())) > 0) branch = static_cast<int>(b);
+      }
+      AAKD_DEMAND(branch >= 0, "a leg whose joints are not on a branch of the base");
+      leg_branch_.push_back(branch);
     }
-    for (int i = 0; i < nc3(ctx_); ++i) hessian_inputs_.linear.push_back(nv(ctx_) + i);
-    // Exact flight rows, second order over [x_q, v_k] with v̇ held (hessian()): nonlinear in the base rotation, the
-    // joints (not the base position: M and h are translation-invariant) and v_k (h is quadratic in it).
     const int n_v = nv(ctx_);
-    flight_inputs_.nonlinear = {0, 1, 2};
-    for (int i = 6; i < 2 * n_v; ++i) flight_inputs_.nonlinear.push_back(i);
     for (int k : knots_) {
       if (in_stance(k)) {
         declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
@@ -547,15 +708,30 @@ class ActuatorLimits final : public ConstraintSet {
       }
       if (exact_at(k)) {
         // wᵀτ = wᵀS[M(q) v̇ + h(q, v_k)] with v̇ = (v_k − v_{k−1})/dt. Second order over [x_q, v_k] with v̇ held
-        // (21 passes instead of 33 with v_{k−1} as an input); v̇'s only cross term is with q, ∂(M(q) Sᵀw)/∂q / dt
-        // (M symmetric), one first-order Jacobian. The (v_k, v_{k−1}) and (v_{k−1}, v_{k−1}) blocks are zero.
+        // (with v_{k−1} as an input it took half as many passes again); v̇'s only cross term is with q,
+        // ∂(M(q) Sᵀw)/∂q / dt (M symmetric), one first-order Jacobian. The (v_k, v_{k−1}) and (v_{k−1}, v_{k−1})
+        // blocks are zero. The second-order part branch by branch (model_branches.hpp): wᵀτ = Σ_b w_bᵀ τ_b, where
+        // branch b's joint torques depend on the base's motion and its own joints only (18 passes over 4–6 bodies
+        // instead of 21 over all 17).
         const VecXd z = flight_inputs(x, k);
         const VecXd vdot = (z.segment(n_q, n_q) - z.tail(n_q)) / ctx_.plan->dt;
-        const MatXd H_qv = jet_weighted_hessian(
-            [&]<class T>(const VecX<T>& y) {
-              return flight_torques_at<T>(k, VecX<T>(y.head(n_q)), VecX<T>(y.tail(n_q)), vdot.cast<T>());
-            },
-            VecXd(z.head(2 * n_q)), w, flight_inputs_);
+        MatXd H_qv = MatXd::Zero(2 * n_q, 2 * n_q);
+        for (Branch& b : branches_) {
+          const ModelBranch& br = b.branch;
+          const int nb = br.model.nv;
+          const VecXd q_ref = br.restrict_configuration(ctx_.plan->q_ref[k]);
+          const VecXd vdot_b = br.restrict_tangent(vdot);
+          VecXd w_b(br.model.n_joints);
+          for (int l = 0; l < br.model.n_joints; ++l) w_b[l] = w[br.joints[static_cast<std::size_t>(l)]];
+          const MatXd H_b = jet_weighted_hessian(
+              [&]<class T>(const VecX<T>& y) {
+                const VecX<T> q = chart_configuration<T>(br.model, q_ref, VecX<T>(y.head(nb)));
+                return VecX<T>(rnea(br.model, b.workspaces.get<T>(), q, VecX<T>(y.tail(nb)), VecX<T>(vdot_b.cast<T>()))
+                                   .tail(br.model.n_joints));
+              },
+              restrict_blocks(br, VecXd(z.head(2 * n_q)), n_q), w_b, branch_inputs(br, 2));
+          add_branch_hessian(H_qv, br, H_b, n_q);
+        }
         VecXd u = VecXd::Zero(n_q);
         u.tail(ctx_.model->n_joints) = w;
         VecXd Mu;
@@ -575,13 +751,50 @@ class ActuatorLimits final : public ConstraintSet {
         continue;
       }
       if (!in_stance(k)) continue;
-      VecXd in(n_q + n_f);
-      in << x[ctx_.vars.q].segment(n_q * k, n_q), x[ctx_.vars.contact_f].segment(n_f * k, n_f);
-      const MatXd H_in = jet_weighted_hessian(
-          [&]<class T>(const VecX<T>& z) {
-            return leg_torques<T>(ctx_, legs_, k, VecX<T>(z.head(n_q)), VecX<T>(z.tail(n_f)), workspaces_.get<T>());
-          },
-          in, w, hessian_inputs_);
+      // Leg by leg: a leg's torques depend on the base rotation, its own joints and its own contacts' forces, so
+      // each leg is one pair of passes over its branch's model (model_branches.hpp).
+      const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
+      const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
+      MatXd H_in = MatXd::Zero(n_q + n_f, n_q + n_f);  // over [x_q, f]
+      for (std::size_t l = 0; l < legs_.size(); ++l) {
+        const LegChain& leg = legs_[l];
+        Branch& b = branches_[static_cast<std::size_t>(leg_branch_[l])];
+        const ModelBranch& br = b.branch;
+        const int nb = br.model.nv, n_slots = static_cast<int>(leg.contact_slots.size());
+        const auto local = [&](int j) { return br.body_of(Model::body_of_joint(j)) - 1; };
+        const VecXd q_ref = br.restrict_configuration(ctx_.plan->q_ref[k]);
+        VecXd in(nb + 3 * n_slots);
+        in.head(nb) = br.restrict_tangent(x_q);
+        HessianInputs inputs{{0, 1, 2}, {}};
+        for (int j : leg.joints) inputs.nonlinear.push_back(6 + local(j));
+        for (int s = 0; s < n_slots; ++s) {
+          in.segment<3>(nb + 3 * s) = forces.segment<3>(3 * leg.contact_slots[static_cast<std::size_t>(s)]);
+          for (int a = 0; a < 3; ++a) inputs.linear.push_back(nb + 3 * s + a);
+        }
+        const MatXd H_leg = jet_weighted_hessian(
+            [&]<class T>(const VecX<T>& z) {
+              const VecX<T> x_b = z.head(nb);
+              Data<T>& data = b.workspaces.get<T>();
+              forward_kinematics(br.model, data,
+                                 chart_configuration<T>(br.model, q_ref, at_expansion_point<T>(ctx_, leg, k, x_b, local)));
+              VecX<T> f = VecX<T>::Zero(n_f);
+              for (int s = 0; s < n_slots; ++s) {
+                f.template segment<3>(3 * leg.contact_slots[static_cast<std::size_t>(s)]) = z.template segment<3>(nb + 3 * s);
+              }
+              VecX<T> tau = VecX<T>::Zero(ctx_.model->n_joints);
+              add_leg_torques<T>(ctx_, leg, k, data, [&](int body) { return br.body_of(body); },
+                                 [&](int j) { return x_b[6 + local(j)]; }, f, tau);
+              return tau;
+            },
+            in, w, inputs);
+        const auto full = [&](int i) {
+          if (i < nb) return br.full_tangent_index(i);
+          const int s = (i - nb) / 3;
+          return n_q + 3 * leg.contact_slots[static_cast<std::size_t>(s)] + (i - nb) % 3;
+        };
+        for (int j = 0; j < H_leg.cols(); ++j)
+          for (int i = 0; i < H_leg.rows(); ++i) H_in(full(i), full(j)) += H_leg(i, j);
+      }
       add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_in.topLeftCorner(n_q, n_q)));
       add_dense(H(ctx_.vars.contact_f, ctx_.vars.q), n_f * k, n_q * k, MatXd(H_in.bottomLeftCorner(n_f, n_q)));
     }
@@ -681,13 +894,6 @@ class ActuatorLimits final : public ConstraintSet {
         x[ctx_.vars.v].segment(n_v * (k - 1), n_v);
     return z;
   }
-  /// The exact flight torques at knot k for chart coordinates x_q, velocity v and a given v̇ (dim nv each).
-  template <class T>
-  VecX<T> flight_torques_at(int k, const VecX<T>& x_q, const VecX<T>& v, const VecX<T>& vdot) const {
-    const Model& m = *ctx_.model;
-    const VecX<T> q = chart_configuration<T>(m, ctx_.plan->q_ref[k], x_q);
-    return rnea(m, workspaces_.get<T>(), q, v, vdot).tail(m.n_joints);
-  }
   template <class T>
   VecX<T> flight_rows(int k, const VecX<T>& z) const {
     const int n_v = nv(ctx_);
@@ -719,9 +925,9 @@ class ActuatorLimits final : public ConstraintSet {
   std::vector<Row> rows_;   // sorted by knot
   std::vector<int> knots_;  // distinct knots in order
   std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
-  HessianInputs hessian_inputs_;           // over [x_q, f] of one knot
-  HessianInputs flight_inputs_;            // over [x_q, v_k] of one flight knot (v̇ held)
+  std::vector<int> leg_branch_;            // per leg: the index of its branch in branches_
   Workspaces workspaces_;
+  mutable std::vector<Branch> branches_;   // the Hessian, branch by branch
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -761,46 +967,13 @@ template <class T>
 VecX<T> leg_torques(const KdContext& ctx, const std::vector<LegChain>& legs, int k, const VecX<T>& x_q,
                     const VecX<T>& forces, Data<T>& data) {
   const Model& m = *ctx.model;
-  const VecXd& q_ref = ctx.plan->q_ref[k];            // the chart centre
-  const VecXd& q_lin = ctx.linearisation->q[k];      // the expansion point of the linearised joints
-  // Linearisation point: the linearised joints at their expansion point, hip flexion and knee as they are.
+  const auto same = [](int i) { return i; };
   VecX<T> x_bar = x_q;
-  for (const LegChain& leg : legs) {
-    for (std::size_t l = 0; l < leg.joints.size(); ++l) {
-      if (leg.linearised[l]) x_bar[6 + leg.joints[l]] = T(q_lin[Model::q_index(leg.joints[l])]);
-    }
-  }
-  const VecX<T> q = chart_configuration<T>(m, q_ref, x_bar);
-  forward_kinematics(m, data, q);
+  for (const LegChain& leg : legs) x_bar = at_expansion_point<T>(ctx, leg, k, x_bar, same);
+  forward_kinematics(m, data, chart_configuration<T>(m, ctx.plan->q_ref[k], x_bar));
   VecX<T> tau = VecX<T>::Zero(m.n_joints);
   for (const LegChain& leg : legs) {
-    const std::size_t nl = leg.joints.size();
-    std::vector<Vec3<T>> axis(nl), origin(nl);
-    for (std::size_t l = 0; l < nl; ++l) {
-      const int b = Model::body_of_joint(leg.joints[l]);
-      axis[l] = data.X_world[b].E.transpose() * m.axis[b].template cast<T>();
-      origin[l] = data.X_world[b].r;
-    }
-    for (int slot : leg.contact_slots) {
-      const ContactPoint& c = m.contacts[ctx.plan->contacts[slot]];
-      const Vec3<T> p = point_position(data, c.body, Vec3<T>(c.p_B.cast<T>()));
-      const Vec3<T> f = forces.template segment<3>(3 * slot);
-      for (std::size_t l = 0; l < nl; ++l) {
-        Vec3<T> J = axis[l].cross(Vec3<T>(p - origin[l]));
-        const Vec3<T> J0 = J;
-        // First-order terms in the linearised joints: ∂J_l/∂q_m = a_l × (a_m × (p − o_m)) when l is at or above m,
-        // a_m × J_l below it (the subchain after m rotates rigidly about a_m).
-        for (std::size_t mm = 0; mm < nl; ++mm) {
-          if (!leg.linearised[mm]) continue;
-          const int jm = leg.joints[mm];
-          const T delta = x_q[6 + jm] - T(q_lin[Model::q_index(jm)]);
-          const Vec3<T> dJ = l <= mm ? Vec3<T>(axis[l].cross(Vec3<T>(axis[mm].cross(Vec3<T>(p - origin[mm])))))
-                                     : Vec3<T>(axis[mm].cross(J0));
-          J += dJ * delta;
-        }
-        tau[leg.joints[l]] -= J.dot(f);
-      }
-    }
+    add_leg_torques<T>(ctx, leg, k, data, same, [&](int j) { return x_q[6 + j]; }, forces, tau);
   }
   return tau;
 }
