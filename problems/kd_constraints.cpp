@@ -77,15 +77,31 @@ void add_branch_hessian(MatXd& H, const ModelBranch& br, const MatXd& H_b, int n
   for (int j = 0; j < H_b.cols(); ++j)
     for (int i = 0; i < H_b.rows(); ++i) H(full(i), full(j)) += H_b(i, j);
 }
-/// Hessian inputs of `blocks` stacked branch tangent vectors: the base rotation and joints of the first (never the
-/// base position, which none of the branch sums depends on nonlinearly), every entry of the others.
-HessianInputs branch_inputs(const ModelBranch& br, int blocks) {
-  const int nb = br.model.nv;
-  HessianInputs in;
-  for (int i = 0; i < blocks * nb; ++i) {
-    if (i >= 3 && i < 6) continue;
-    in.nonlinear.push_back(i);
+/// ∂²(wᵀτ)/∂v² (dim nv × nv) of the joint torques τ = [M(q) v̇ + h(q, v)]ⱼ at fixed q and v̇: wᵀτ is quadratic in v
+/// through the velocity products Q(u) = wᵀ[rnea(q, u, 0) without gravity]ⱼ alone, so by polarisation
+/// H_ij = Q(e_i + e_j) − Q(e_i) − Q(e_j) and H_ii = 2 Q(e_i): exact, from nv(nv + 1)/2 plain RNEAs (far cheaper than
+/// the second-order passes over two velocity chunks it replaces).
+MatXd velocity_hessian(const Model& model, Data<double>& data, const VecXd& q, const VecXd& w) {
+  const int n = model.nv;
+  const VecXd zero = VecXd::Zero(n);
+  const auto Q = [&](const VecXd& u) { return w.dot(rnea_no_gravity(model, data, q, u, zero).tail(model.n_joints)); };
+  VecXd diagonal(n);
+  for (int i = 0; i < n; ++i) diagonal[i] = Q(VecXd::Unit(n, i));
+  MatXd H(n, n);
+  for (int j = 0; j < n; ++j) {
+    H(j, j) = 2 * diagonal[j];
+    for (int i = j + 1; i < n; ++i) {
+      H(i, j) = H(j, i) = Q(VecXd(VecXd::Unit(n, i) + VecXd::Unit(n, j))) - diagonal[i] - diagonal[j];
+    }
   }
+  return H;
+}
+
+/// The inputs of a branch's tangent vector that its sums depend on nonlinearly: the base rotation and the joints, not
+/// the base position (every sum translates with it or ignores it).
+std::vector<int> branch_nonlinear_inputs(const ModelBranch& br) {
+  std::vector<int> in{0, 1, 2};
+  for (int i = 6; i < br.model.nv; ++i) in.push_back(i);
   return in;
 }
 
@@ -322,7 +338,7 @@ class KinematicAgreement final : public KnotConstraint {
       const VecXd v_b = br.restrict_tangent(v);
       const MatXd H_b = jet_weighted_hessian(
           [&]<class T>(const VecX<T>& x_b) { return branch_kinematics<T>(k, b, x_b, v_b); }, br.restrict_tangent(x_q),
-          w, branch_inputs(br, 1));
+          w, HessianInputs{branch_nonlinear_inputs(br), {}});
       add_branch_hessian(H_qq, br, H_b, n);
     }
     // The cross-branch part of −μ_hᵀ(c × p): −μ_hᵀ(∂_i c × ∂_j p + ∂_j c × ∂_i p) = Uᵢᵀ[μ_h]× Wⱼ + Uⱼᵀ[μ_h]× Wᵢ over
@@ -711,7 +727,7 @@ class ActuatorLimits final : public ConstraintSet {
         // (with v_{k−1} as an input it took half as many passes again); v̇'s only cross term is with q,
         // ∂(M(q) Sᵀw)/∂q / dt (M symmetric), one first-order Jacobian. The (v_k, v_{k−1}) and (v_{k−1}, v_{k−1})
         // blocks are zero. The second-order part branch by branch (model_branches.hpp): wᵀτ = Σ_b w_bᵀ τ_b, where
-        // branch b's joint torques depend on the base's motion and its own joints only (18 passes over 4–6 bodies
+        // branch b's joint torques depend on the base's motion and its own joints only (10 passes over 4–6 bodies
         // instead of 21 over all 17).
         const VecXd z = flight_inputs(x, k);
         const VecXd vdot = (z.segment(n_q, n_q) - z.tail(n_q)) / ctx_.plan->dt;
@@ -723,13 +739,21 @@ class ActuatorLimits final : public ConstraintSet {
           const VecXd vdot_b = br.restrict_tangent(vdot);
           VecXd w_b(br.model.n_joints);
           for (int l = 0; l < br.model.n_joints; ++l) w_b[l] = w[br.joints[static_cast<std::size_t>(l)]];
-          const MatXd H_b = jet_weighted_hessian(
-              [&]<class T>(const VecX<T>& y) {
-                const VecX<T> q = chart_configuration<T>(br.model, q_ref, VecX<T>(y.head(nb)));
-                return VecX<T>(rnea(br.model, b.workspaces.get<T>(), q, VecX<T>(y.tail(nb)), VecX<T>(vdot_b.cast<T>()))
+          // The autodiff passes cover the (q, q) and (q, v) blocks: v is listed as "linear" so that pairs of two
+          // velocity chunks are skipped, and the (v, v) block is then written whole from the polarisation below.
+          const VecXd y = restrict_blocks(br, VecXd(z.head(2 * n_q)), n_q);
+          HessianInputs inputs{branch_nonlinear_inputs(br), {}};
+          for (int i = nb; i < 2 * nb; ++i) inputs.linear.push_back(i);
+          MatXd H_b = jet_weighted_hessian(
+              [&]<class T>(const VecX<T>& y_b) {
+                const VecX<T> q = chart_configuration<T>(br.model, q_ref, VecX<T>(y_b.head(nb)));
+                return VecX<T>(rnea(br.model, b.workspaces.get<T>(), q, VecX<T>(y_b.tail(nb)), VecX<T>(vdot_b.cast<T>()))
                                    .tail(br.model.n_joints));
               },
-              restrict_blocks(br, VecXd(z.head(2 * n_q)), n_q), w_b, branch_inputs(br, 2));
+              y, w_b, inputs);
+          H_b.bottomRightCorner(nb, nb) =
+              velocity_hessian(br.model, b.workspaces.get<double>(),
+                               chart_configuration<double>(br.model, q_ref, VecXd(y.head(nb))), w_b);
           add_branch_hessian(H_qv, br, H_b, n_q);
         }
         VecXd u = VecXd::Zero(n_q);
