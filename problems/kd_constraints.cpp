@@ -849,9 +849,7 @@ class ActuatorLimits final : public ConstraintSet {
     for (int k : knots_) {
       MatXd d_q, d_f;
       if (exact_at(k)) {
-        VecXd tau;
-        MatXd d_z;
-        jet_jacobian([&]<class T>(const VecX<T>& z) { return flight_rows<T>(k, z); }, flight_inputs(x, k), tau, d_z);
+        const MatXd d_z = flight_jacobian(k, flight_inputs(x, k));
         for (; r < rows_.size() && rows_[r].knot == k; ++r) {
           const Row& row = rows_[r];
           const int rr = static_cast<int>(r);
@@ -923,6 +921,43 @@ class ActuatorLimits final : public ConstraintSet {
     const int n_v = nv(ctx_);
     return flight_torques<T>(*ctx_.model, ctx_.plan->q_ref[k], VecX<T>(z.head(n_v)), VecX<T>(z.segment(n_v, n_v)),
                              VecX<T>(z.tail(n_v)), ctx_.plan->dt, workspaces_.get<T>());
+  }
+  /// ∂τ/∂z (dim n × 3 nv) of the exact flight torques at knot k, z = flight_inputs: branch by branch, since a
+  /// branch's joint torques depend on the base and its own joints only (the other entries are zero), and not on the
+  /// base position.
+  MatXd flight_jacobian(int k, const VecXd& z) const {
+    const int n_q = nv(ctx_);
+    MatXd d_z = MatXd::Zero(ctx_.model->n_joints, 3 * n_q);
+    for (Branch& b : branches_) {
+      const ModelBranch& br = b.branch;
+      const int nb = br.model.nv;
+      const VecXd y = restrict_blocks(br, z, n_q);  // [x_q, v_k, v_{k−1}] of the branch
+      const VecXd q_ref = br.restrict_configuration(ctx_.plan->q_ref[k]);
+      std::vector<int> inputs;
+      for (int i = 0; i < 3 * nb; ++i) {
+        if (i < 3 || i >= 6) inputs.push_back(i);
+      }
+      VecXd y_in(static_cast<int>(inputs.size()));
+      for (std::size_t c = 0; c < inputs.size(); ++c) y_in[static_cast<int>(c)] = y[inputs[c]];
+      VecXd tau;
+      MatXd d;
+      jet_jacobian(
+          [&]<class T>(const VecX<T>& u) {
+            VecX<T> all = y.cast<T>();
+            for (std::size_t c = 0; c < inputs.size(); ++c) all[inputs[c]] = u[static_cast<int>(c)];
+            return flight_torques<T>(br.model, q_ref, VecX<T>(all.head(nb)), VecX<T>(all.segment(nb, nb)),
+                                     VecX<T>(all.tail(nb)), ctx_.plan->dt, b.workspaces.get<T>());
+          },
+          y_in, tau, d);
+      for (int l = 0; l < br.model.n_joints; ++l) {
+        for (std::size_t c = 0; c < inputs.size(); ++c) {
+          const int i = inputs[c];
+          d_z(br.joints[static_cast<std::size_t>(l)], (i / nb) * n_q + br.full_tangent_index(i % nb)) =
+              d(l, static_cast<int>(c));
+        }
+      }
+    }
+    return d_z;
   }
   /// The knots whose velocities form v̇ at knot k: (k, k − 1), and (1, 0) at knot 0.
   static std::pair<int, int> acceleration_knots(int k) { return k == 0 ? std::pair{1, 0} : std::pair{k, k - 1}; }
