@@ -14,6 +14,7 @@
 #include "models/urdf_loader.hpp"
 #include "optimizer/derivative_check.hpp"
 #include "problems/kd_problem.hpp"
+#include "problems/model_branches.hpp"
 
 namespace aakd {
 namespace {
@@ -116,6 +117,41 @@ TEST(Formulation, FlightTorquesAreTheExactInverseDynamics) {
     for (int j = 0; j < model.n_joints; ++j) EXPECT_NEAR(t.tau(k, j), exact[6 + j], 1e-9) << "knot " << k;
   }
   EXPECT_GE(flight_knots, 2);
+}
+
+TEST(ModelBranches, EachBranchIsTheFullModelOnItsJoints) {
+  // The branch-by-branch Hessians rest on this: a branch's model gives its joints the full model's torques, and the
+  // branches' bodies (the base counted once) are the robot's.
+  const Model model = load_model(kRobot);
+  const std::vector<ModelBranch> branches = model_branches(model);
+  ASSERT_EQ(branches.size(), 4u);  // two legs, two arms
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 2);
+  const VecXd q = random_configuration(model, rng);
+  VecXd v(model.nv), a(model.nv);
+  for (int i = 0; i < model.nv; ++i) {
+    v[i] = noise(rng);
+    a[i] = noise(rng);
+  }
+  Data<double> data(model);
+  const VecXd tau = rnea(model, data, q, v, a);
+  std::vector<int> covered;
+  double mass = 0;
+  for (const ModelBranch& br : branches) {
+    Data<double> branch_data(br.model);
+    const VecXd tau_b =
+        rnea(br.model, branch_data, br.restrict_configuration(q), br.restrict_tangent(v), br.restrict_tangent(a));
+    for (int l = 0; l < br.model.n_joints; ++l) {
+      const int j = br.joints[static_cast<std::size_t>(l)];
+      EXPECT_NEAR(tau_b[6 + l], tau[6 + j], 1e-9 * (1 + std::abs(tau[6 + j]))) << model.joint_names[j];
+      covered.push_back(j);
+    }
+    mass += br.model.total_mass();
+  }
+  std::sort(covered.begin(), covered.end());
+  EXPECT_EQ(covered.size(), static_cast<std::size_t>(model.n_joints));
+  EXPECT_TRUE(std::adjacent_find(covered.begin(), covered.end()) == covered.end());
+  EXPECT_NEAR(mass, model.total_mass(), 1e-12);
 }
 
 TEST(Formulation, TorqueFractionScalesTheEnvelopeRows) {
