@@ -54,6 +54,8 @@ class FootPlacement {
   bool places(int joint) const { return is_leg_[static_cast<size_t>(joint)]; }
   /// √(g/h) of the standing posture (1/s).
   double pendulum_rate() const { return omega0_; }
+  /// h: the CoM's height above the lowest foot point standing in the landing posture (m).
+  double standing_com_height() const { return height_; }
 
  private:
   const Model& model_;

@@ -267,6 +267,14 @@ void LandingController::solve_mpc(double t) {
   forward_kinematics(model_, data_, q_);
   for (int c : points_) in.contact_p_W.push_back(point_position(data_, model_.contacts[c].body, model_.contacts[c].p_B));
   in.in_contact = support_;
+  double height_sum = 0;
+  int in_support = 0;
+  for (size_t i = 0; i < support_.size(); ++i) {
+    if (!support_[i]) continue;
+    height_sum += in.contact_p_W[i].z();
+    ++in_support;
+  }
+  if (in_support > 0) support_height_m_ = height_sum / in_support;
   if (phases_.touchdown_now()) {
     events_.touchdown_com_W = in.x0.segment<3>(3);
     const Vec3d landing_rpy(target_.roll_rad, target_.pitch_rad, in.x0[2]);
@@ -309,8 +317,21 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
   cmd.R_WB_des = rotation_of_roll_pitch_yaw(x.head<3>());
   cmd.omega_W_des = x.segment<3>(6);
   cmd.omegadot_W_des.setZero();
-  cmd.track_com = false;
-  cmd.track_centroidal = true;
+  cmd.track_com = settings_.landing_middle_task == LandingMiddleTask::CenterOfMass;
+  if (cmd.track_com) {
+    cmd.com_W_des = x.segment<3>(3);
+    cmd.comdot_W_des = x.segment<3>(9);
+    cmd.comddot_W_des.setZero();  // the MPC forces' acceleration as feed-forward: forward jump 90 → 80 % (30 trials)
+    // The MPC's reference stands height_offset_m above the CoM at touchdown; the posture stands lower (spin: base
+    // 4.8 cm over the nominal height, at the criterion's edge). The cap leaves the MPC's prediction and its forces
+    // as they are and keeps the CoM task from lifting the robot out of its posture.
+    const double max_height_m = support_height_m_ + placement_.standing_com_height();
+    if (cmd.com_W_des.z() > max_height_m) {
+      cmd.com_W_des.z() = max_height_m;
+      cmd.comdot_W_des.z() = std::min(cmd.comdot_W_des.z(), 0.0);
+    }
+  }
+  cmd.track_centroidal = settings_.landing_middle_task == LandingMiddleTask::CentroidalAngularVelocity;
   cmd.centroidal_omega_W_des = x.segment<3>(6);
   cmd.centroidal_omegadot_W_des = (x_next.segment<3>(6) - x.segment<3>(6)) / settings_.mpc.dt_s;
   cmd.track_posture = true;

@@ -7,9 +7,9 @@
 ///   flight    joint PD to the plan's joint trajectory, the legs blending into the foot placement
 ///             (foot_placement.hpp: feet where the CoM velocity can be stopped over them) before the plan ends;
 ///   landing   on debounced toe/heel switches: the landing MPC (10 Hz, and at once at touchdown or when the support
-///             changes) and WBIC (every tick: orientation from the MPC's prediction → centroidal angular velocity
-///             from the MPC's prediction → landing posture); the support is every point of each foot that has
-///             touched down (see support_);
+///             changes) and WBIC (every tick: orientation from the MPC's prediction → CoM along the MPC's predicted
+///             trajectory (or the paper's centroidal angular velocity, LandingMiddleTask) → landing posture); the
+///             support is every point of each foot that has touched down (see support_);
 ///   standing  the same controllers, settle_s after touchdown.
 ///
 /// Without a plan it starts in flight toward a given landing posture, feet placed (the drop test).
@@ -41,9 +41,23 @@ inline WbicGains landing_wbic_gains() {
   return g;
 }
 
+/// The landing WBIC's task between the torso orientation and the posture.
+enum class LandingMiddleTask {
+  /// The CoM follows the MPC's predicted position and velocity, its height capped at standing in the landing
+  /// posture. With W_fb = 1000 the WBIC realises its tasks' accelerations, not the MPC's forces, so without a CoM
+  /// task nothing regulates the CoM after touchdown: the torso is righted, the CoM keeps the horizontal velocity that
+  /// righting gives it and runs over the toes. Campaign (30 trials, seeds 0–29): AAKD forward jump 67 → 90 %, KD
+  /// forward jump 80 → 90 %, KD lateral jump 97 → 97 %, AAKD spin 0 → 35 % (20 trials).
+  CenterOfMass,
+  /// The paper's: the average angular velocity I_CM⁻¹k_G tracks the MPC's ω. Together with a CoM task it is worse
+  /// than either (forward jump 10 %: with the feet and the torso held, only the arms are left to make the momentum).
+  CentroidalAngularVelocity,
+};
+
 struct LandingControllerSettings {
   WbicSettings wbic;  ///< the takeoff uses wbic.gains
   WbicGains landing_gains = landing_wbic_gains();  ///< landing and standing
+  LandingMiddleTask landing_middle_task = LandingMiddleTask::CenterOfMass;
   LandingMpcSettings mpc;
   StateEstimatorSettings estimator;
   PhaseMachineSettings phases;
@@ -164,6 +178,7 @@ class LandingController : public Controller {
   double clock_offset_s_ = 0;  ///< plan time − backend time, fixed at start()
   double last_time_s_ = 0;     ///< plan time of the last update
   double last_mpc_s_ = -1e9;
+  double support_height_m_ = 0;  ///< mean height of the support's points at the last MPC solve (world z)
   std::vector<bool> mpc_contacts_;
   /// Per point: its foot is down, i.e. one of the foot's switches has closed since touchdown. MPC and WBIC take
   /// every point of a foot that is down as a contact, and a foot stays down (the landing never steps):

@@ -12,8 +12,9 @@
 ///   4. τ = joint rows of M q̈ + h − J_cᵀ f (full inverse dynamics); the driver's joint PD runs on top.
 ///
 /// Tasks, each optional, in priority order: body orientation → CoM position → centroidal angular velocity
-/// (J_CM = I_CM⁻¹ A_CM, velocity tracking only) → joint posture. The landing uses orientation → CM → posture; the
-/// takeoff orientation → CoM → posture. Rank-deficient contact sets (toe + heel of one foot: 6 rows, 5 independent)
+/// (J_CM = I_CM⁻¹ A_CM, velocity tracking only) → joint posture. The landing uses orientation → CoM → posture (or
+/// the paper's orientation → CM → posture: LandingMiddleTask), the takeoff orientation → CoM → posture.
+/// Rank-deficient contact sets (toe + heel of one foot: 6 rows, 5 independent)
 /// are handled by thresholded pseudo-inverses (eigenvalues below a relative threshold are dropped), never by a
 /// Cholesky of J M⁻¹ Jᵀ. The CM task enters the velocity recursion of stage 1 but not the position one: a position
 /// error has no meaning for momentum (reference/wbic-mpc.md §6, option b).
