@@ -312,7 +312,6 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
   for (size_t k = 0; k < columns.size(); ++k) cmd.f_des_W.col(static_cast<int>(k)) = f_mpc.col(columns[k]);
 
   const Vec12d x = mpc_.has_prediction() ? mpc_.predicted_state(t) : lumped_state();
-  const Vec12d x_next = mpc_.has_prediction() ? mpc_.predicted_state(t + settings_.mpc.dt_s) : x;
   cmd.track_orientation = true;
   cmd.R_WB_des = rotation_of_roll_pitch_yaw(x.head<3>());
   cmd.omega_W_des = x.segment<3>(6);
@@ -332,8 +331,11 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
     }
   }
   cmd.track_centroidal = settings_.landing_middle_task == LandingMiddleTask::CentroidalAngularVelocity;
-  cmd.centroidal_omega_W_des = x.segment<3>(6);
-  cmd.centroidal_omegadot_W_des = (x_next.segment<3>(6) - x.segment<3>(6)) / settings_.mpc.dt_s;
+  if (cmd.track_centroidal) {
+    const Vec12d x_next = mpc_.has_prediction() ? mpc_.predicted_state(t + settings_.mpc.dt_s) : x;
+    cmd.centroidal_omega_W_des = x.segment<3>(6);
+    cmd.centroidal_omegadot_W_des = (x_next.segment<3>(6) - x.segment<3>(6)) / settings_.mpc.dt_s;
+  }
   cmd.track_posture = true;
   cmd.q_joint_des = target_.joints;
   cmd.qd_joint_des = VecXd::Zero(n);
