@@ -56,14 +56,12 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
   const double slack = 0.5 * dt;  // a period that is a multiple of dt is honoured exactly despite rounding
   std::vector<Vec3d> touchdown_p(points.size());
   std::vector<bool> touched(points.size(), false);
-  bool pushed = push.time_s < 0;
+  // The push's force over a whole number of steps, so that its impulse is exact.
+  const int push_steps = push.time_s < 0 ? 0 : std::max(1, static_cast<int>(std::lround(push.duration_s / dt)));
+  int pushed_steps = 0;
   while (sim.time() + slack < end) {
-    if (!pushed && sim.time() + slack >= push.time_s) {
-      VecXd v = sim.v();
-      v.segment<3>(3) += base_rotation<double>(sim.q()).transpose() * push.impulse_Ns_W / sim.model().total_mass();
-      sim.reset(sim.q(), v, sim.time());
-      pushed = true;
-    }
+    const bool pushing = pushed_steps < push_steps && sim.time() + slack >= push.time_s;
+    if (pushing) sim.set_base_force_W(push.impulse_Ns_W / (push_steps * dt));
     if (sim.time() + slack >= next_control) {
       sensors.read(readings);
       controller.update(readings, commands);
@@ -75,6 +73,7 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
       }
     }
     sim.step(commands);
+    if (pushing && ++pushed_steps == push_steps) sim.set_base_force_W(Vec3d::Zero());
     sensors.record(sim);
     if (log) log->append(sim, commands, readings);
     const StepReport& r = sim.report();

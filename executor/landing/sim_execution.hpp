@@ -38,10 +38,16 @@ struct ExecutionOutcome {
   ControllerTimings timings;
 };
 
-/// An impulse on the robot at its CoM at a given simulation time (a push); none when time_s < 0.
+/// A push: a constant force on the torso (at the base origin) from time_s for duration_s whose integral is
+/// impulse_Ns_W; none when time_s < 0. Applied as a force, not as a jump in velocity, so that the IMU measures it
+/// as an accelerometer would (a velocity set from outside is invisible to it: the estimator missed the whole 5 N·s,
+/// 0.2 m/s, and placed the feet for the velocity before the push).
 struct Push {
+  /// A firm shove's contact time (s): 5 N·s over 20 ms is 250 N.
+  static constexpr double kDefaultDuration_s = 0.02;
   double time_s = -1;
   Vec3d impulse_Ns_W = Vec3d::Zero();
+  double duration_s = kDefaultDuration_s;
 };
 
 /// Base height when standing on the ground (height `ground_m`) in the target posture with its roll and pitch.

@@ -15,6 +15,8 @@ StateEstimator::StateEstimator(const Model& model, StateEstimatorSettings settin
   v_local_ = v_;
   rel_W_.assign(points_.size(), Vec3d::Zero());
   rel_velocity_W_.assign(points_.size(), Vec3d::Zero());
+  measured_.assign(points_.size(), false);
+  rejected_ticks_.assign(points_.size(), 0);
   x_ = VecXd::Zero(nx);
   P_ = MatXd::Identity(nx, nx);
   F_ = MatXd::Identity(nx, nx);
@@ -50,6 +52,8 @@ void StateEstimator::reset(const SensorReadings& r, const Vec3d& p_WB_guess, con
     // A point starts as uncertain as the base (they move together until a contact pins it).
     P_.block<3, 3>(6 + 3 * i, 6 + 3 * i).diagonal().setConstant(std::pow(settings_.initial_position_std_m, 2));
   }
+  rejected_ticks_.assign(points_.size(), 0);
+  rejected_total_ = 0;
   write_outputs(r);
 }
 
@@ -68,14 +72,34 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
   Q_.diagonal().head<3>().setConstant(std::pow(settings_.position_noise_m_sqrt_s, 2) * dt);
   Q_.diagonal().segment<3>(3).setConstant(std::pow(settings_.acceleration_noise_mps2_sqrt_s, 2) * dt);
   for (int i = 0; i < n_points; ++i) {
-    const double s = contact[i] ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
+    // A point the gate rejected last tick is moving: free, like a point in the air.
+    const bool pinned = contact[i] && rejected_ticks_[i] == 0;
+    const double s = pinned ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
     Q_.diagonal().segment<3>(6 + 3 * i).setConstant(s * s * dt);
   }
   P_ = F_ * P_ * F_.transpose() + Q_;
 
-  // Measurements.
+  // Measurements: the no-slip rows of the points in contact whose velocity innovation passes the gate.
+  const Mat3d R_velocity = Mat3d::Identity() * std::pow(settings_.stance_velocity_noise_mps, 2);
+  const Mat3d S_velocity_inverse = (P_.block<3, 3>(3, 3) + R_velocity).inverse();
   int stance = 0;
-  for (bool c : contact) stance += c ? 1 : 0;
+  for (int i = 0; i < n_points; ++i) {
+    measured_[i] = false;
+    if (!contact[i]) {
+      rejected_ticks_[i] = 0;
+      continue;
+    }
+    const Vec3d y = -rel_velocity_W_[i] - x_.segment<3>(3);
+    const bool passes = y.dot(S_velocity_inverse * y) <= settings_.velocity_gate_chi2;
+    if (passes || rejected_ticks_[i] >= settings_.max_rejected_ticks) {
+      measured_[i] = true;
+      rejected_ticks_[i] = 0;
+      ++stance;
+    } else {
+      ++rejected_ticks_[i];
+      ++rejected_total_;
+    }
+  }
   const int m = 3 * n_points + 3 * stance + stance;
   H_.setZero(m, nx);
   z_.resize(m);
@@ -89,10 +113,10 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
     row += 3;
   }
   for (int i = 0; i < n_points; ++i) {
-    if (!contact[i]) continue;
+    if (!measured_[i]) continue;
     H_.block<3, 3>(row, 3) = Mat3d::Identity();  // v = −(point velocity with the base at rest)
     z_.segment<3>(row) = -rel_velocity_W_[i];
-    R_.diagonal().segment<3>(row).setConstant(std::pow(settings_.stance_velocity_noise_mps, 2));
+    R_.block<3, 3>(row, row) = R_velocity;
     row += 3;
     H_(row, 6 + 3 * i + 2) = 1;  // the point is on the ground
     z_[row] = settings_.ground_height_m;

@@ -13,6 +13,13 @@
 ///
 /// The contact flags come from the debounced foot switches. The filter knows the ground height; it does not know xy,
 /// so the xy estimate is anchored only by where the feet were put down.
+///
+/// A point's no-slip rows are gated on their velocity innovation (Mahalanobis, velocity_gate_chi2): the debounce and
+/// the switches' latency keep a point flagged for a few ticks after it has left the ground, and a leaving foot moves
+/// at metres per second relative to the base. Ungated, those ticks set the flight's velocity: spin180 with the ground
+/// 1.3 cm low (the touchdown-shift perturbation) lifted off with a lateral velocity estimate of +0.76 m/s against a
+/// true −0.03, the feet were placed for it and the robot fell over its left foot. A point rejected for more than
+/// max_rejected_ticks in a row is accepted again, so that an estimate that has really drifted is pulled back.
 #include <vector>
 
 #include "executor/controller.hpp"
@@ -31,6 +38,11 @@ struct StateEstimatorSettings {
   double initial_position_std_m = 0.05;
   double initial_velocity_std_mps = 0.5;
   double ground_height_m = 0.0;
+  /// χ²(3) bound on a point's velocity innovation yᵀS⁻¹y above which its no-slip rows are skipped (16.27: p = 0.999).
+  double velocity_gate_chi2 = 16.27;
+  /// Ticks a point may be rejected in a row before it is accepted regardless (20 ms at 500 Hz; longer than the
+  /// debounce plus the switch latency at liftoff).
+  int max_rejected_ticks = 10;
 };
 
 class StateEstimator {
@@ -50,6 +62,8 @@ class StateEstimator {
   /// Estimated world position of foot point i.
   Vec3d point_W(int i) const { return x_.segment<3>(6 + 3 * i); }
   const MatXd& covariance() const { return P_; }
+  /// No-slip measurements skipped by the gate since reset (all points).
+  long long rejected_velocity_measurements() const { return rejected_total_; }
 
  private:
   /// Kinematics with the base at the origin: R_WB p_i,B and the point velocities with the base at rest.
@@ -62,6 +76,9 @@ class StateEstimator {
   Data<double> data_;
   VecXd q_, v_, q_local_, v_local_;
   std::vector<Vec3d> rel_W_, rel_velocity_W_;
+  std::vector<bool> measured_;      ///< per point: its no-slip rows are in this tick's measurement
+  std::vector<int> rejected_ticks_;  ///< per point: consecutive ticks its no-slip rows were gated out
+  long long rejected_total_ = 0;
   VecXd x_;
   MatXd P_, F_, Q_, H_, S_, K_;
   VecXd z_, y_;

@@ -318,6 +318,8 @@ void Simulator::step(std::span<const JointCommand> commands) {
   AAKD_DEMAND(factorize(factor_, data_.M), "mass matrix is not positive definite");
   // In place, so that the step allocates nothing while the number of constraint rows stays the same.
   tau_ -= data_.nle;
+  // A force at the base origin: generalized force Jᵀf = [0; R_WBᵀ f] on the base twist [ω_B, v_B].
+  tau_.segment<3>(3) += base_rotation<double>(q_).transpose() * base_force_W_;
   solve_Lt(factor_, tau_.data());
   solve_L(factor_, tau_.data());
   v_free_ = v_ + dt * tau_;

@@ -73,5 +73,58 @@ TEST(StateEstimator, ConvergesOnSimulatedDropAndStand) {
   EXPECT_LT((estimator.q().tail(model.n_joints) - sim.q().tail(model.n_joints)).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+/// Readings of the robot standing still in the landing posture, every foot switch closed.
+SensorReadings standing_readings(const Model& model) {
+  SensorReadings r;
+  r.q_joint = testing::landing_posture(model);
+  r.qd_joint = VecXd::Zero(model.n_joints);
+  r.imu.accel_B = -model.gravity;  // at rest, upright: +9.81 up
+  r.foot_contact.assign(model.foot_contacts().size(), true);
+  return r;
+}
+
+// At liftoff the debounce and the switches' latency keep a foot flagged for a few ticks after it has left the
+// ground, while the legs retract at metres per second relative to the base. Those ticks must not set the velocity:
+// here the base is still (the IMU says so) and the knees flex at 4 rad/s for 4 flagged ticks (the 3-tick debounce
+// plus a tick of latency). Ungated, the no-slip rows drag the estimate to ~1.5 m/s within those ticks.
+TEST(StateEstimator, LeavingFootStillFlaggedDoesNotSetTheVelocity) {
+  const Model& model = landing_humanoid();
+  const double dt = 0.002;
+  SensorReadings r = standing_readings(model);
+  const VecXd q = crouched_configuration(model, 0);
+  StateEstimator estimator(model);
+  estimator.reset(r, q.head<3>(), Vec3d::Zero());
+  const std::vector<bool> all(model.foot_contacts().size(), true);
+  for (int k = 0; k < 100; ++k) estimator.update(r, all, dt);  // 0.2 s standing: the velocity is pinned
+  ASSERT_LT(estimator.velocity_W().norm(), 0.01);
+  constexpr double kKneeFlexRate_radps = 4;
+  constexpr int kFlaggedTicks = 4;
+  for (const char* knee : {"right_knee", "left_knee"}) r.qd_joint[model.joint_index(knee)] = kKneeFlexRate_radps;
+  for (int k = 0; k < kFlaggedTicks; ++k) {
+    r.q_joint += r.qd_joint * dt;
+    estimator.update(r, all, dt);
+  }
+  // 0.05 m/s: the no-slip measurement's own noise; the fault is 30× that.
+  EXPECT_LT(estimator.velocity_W().norm(), 0.05);
+  EXPECT_EQ(estimator.rejected_velocity_measurements(), kFlaggedTicks * static_cast<long long>(all.size()));
+}
+
+// The gate must not lock out a real correction: an estimate that starts 1 m/s off with a confident covariance is
+// rejected at first, and accepted again after max_rejected_ticks, so that it converges.
+TEST(StateEstimator, GatedEstimateStillRecoversFromADriftedVelocity) {
+  const Model& model = landing_humanoid();
+  const double dt = 0.002;
+  const SensorReadings r = standing_readings(model);
+  const VecXd q = crouched_configuration(model, 0);
+  StateEstimatorSettings settings;
+  settings.initial_velocity_std_mps = 0.05;  // confident, and 1 m/s wrong: 20 σ
+  StateEstimator estimator(model, settings);
+  estimator.reset(r, q.head<3>(), Vec3d(1, 0, 0));
+  const std::vector<bool> all(model.foot_contacts().size(), true);
+  for (int k = 0; k < 50; ++k) estimator.update(r, all, dt);  // 0.1 s
+  EXPECT_GT(estimator.rejected_velocity_measurements(), 0);
+  EXPECT_LT(estimator.velocity_W().norm(), 0.05);
+}
+
 }  // namespace
 }  // namespace aakd

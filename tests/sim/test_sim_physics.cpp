@@ -261,6 +261,42 @@ std::vector<JointCommand> hold_pose(const VecXd& q, double kp, double kd) {
   return cmd;
 }
 
+// A push is a force on the torso: the whole robot's linear momentum changes by exactly its impulse, and the base's
+// acceleration (what the IMU's accelerometer integrates) carries it, unlike a velocity set from outside.
+TEST(Simulator, BaseForceChangesMomentumByItsImpulseAndShowsInTheAcceleration) {
+  const Model& model = humanoid();
+  SimConfig config;
+  config.terrain.ground_height = -1e3;  // free flight
+  Simulator sim(model, humanoid_actuators(), config);
+  sim.reset(neutral_configuration(model), VecXd::Zero(model.nv));
+  const std::vector<JointCommand> limp(model.n_joints);
+  Data<double> data(model);
+  const auto momentum = [&] {
+    centroidal_dynamics(model, data, sim.q(), sim.v());
+    return Vec3d(data.h_G.tail<3>());
+  };
+  const Vec3d before = momentum();
+  const Vec3d impulse_Ns_W(3, -4, 0);
+  constexpr int kSteps = 20;
+  sim.set_base_force_W(impulse_Ns_W / (kSteps * sim.time_step()));
+  Vec3d base_dv_from_accel = Vec3d::Zero(), base_v_before = base_rotation<double>(sim.q()) * sim.v().segment<3>(3);
+  for (int k = 0; k < kSteps; ++k) {
+    const Mat3d R = base_rotation<double>(sim.q());
+    sim.step(limp);
+    base_dv_from_accel += R * sim.report().vdot.segment<3>(3) * sim.time_step();
+  }
+  sim.set_base_force_W(Vec3d::Zero());
+  const Vec3d gravity_Ns = model.total_mass() * model.gravity * kSteps * sim.time_step();
+  // Momentum is exact up to the integrator's drift over 20 ms (FreeFlightConservesEnergyAndMomentum: ~3e-3 per s).
+  EXPECT_LT((momentum() - before - gravity_Ns - impulse_Ns_W).norm(), 1e-3 * impulse_Ns_W.norm());
+  // The base moves with the push (its velocity change is mostly the impulse over the mass; the rest is rotation):
+  // the accelerations the IMU sees add up to it within the frame rotation over the push.
+  const Vec3d base_dv = base_rotation<double>(sim.q()) * sim.v().segment<3>(3) - base_v_before;
+  EXPECT_LT((base_dv_from_accel - base_dv).norm(), 0.05 * base_dv.norm());
+  EXPECT_GT((base_dv - model.gravity * kSteps * sim.time_step()).dot(impulse_Ns_W.normalized()),
+            0.5 * impulse_Ns_W.norm() / model.total_mass());
+}
+
 TEST(Simulator, DroppedHumanoidRestsOnItsFeet) {
   const Model& model = humanoid();
   Simulator sim(model, humanoid_actuators());
