@@ -637,8 +637,8 @@ VecX<T> at_expansion_point(const KdContext& ctx, const LegChain& leg, int k, Vec
 }
 
 
-/// AAKD: a·τ_j + b·q̇_j ≤ c for each joint j and each torque row of its linear envelope, at each knot, with τ the
-/// approximate joint torque
+/// AAKD: the torque variables equal the approximate torque model, τ(x)_j / s_j − τ̃_p = 0 for each (knot, joint)
+/// pair p with τ̃ in units of the joint's torque scale s_j, with τ the approximate joint torque
 ///   τ ≈ −Sⱼ Σ J_c,iᵀ f_i                                   (the paper: legs, stance knots; leg_torques)
 ///     + [M(q̄) v̇ + h(q̄, v̄)]ⱼ                              (with inertia: every joint, every knot)
 /// where v̇ at knot k is (v_k − v_{k−1})/dt as the plan records it (knot 0 takes knot 1's), and M, h are evaluated at
@@ -646,18 +646,19 @@ VecX<T> at_expansion_point(const KdContext& ctx, const LegChain& leg, int k, Vec
 /// as the contact Jacobians are linearised about it: rows stay linear in v. Flight knots (k > 0, no contact force)
 /// with inertia take the exact inverse dynamics instead, τ = [M(q_k) v̇_k + h(q_k, v_k)]ⱼ (flight_torques): there the
 /// torques are nothing but these terms, a linearisation at the last solution is all model error (it made the front
-/// flip's refinement oscillate), and the exact rows need no contact Jacobian. Each knot has its own envelope rows
-/// (its bus voltage).
-class ActuatorLimits final : public ConstraintSet {
+/// flip's refinement oscillate), and the exact rows need no contact Jacobian. One dense row per joint and knot:
+/// the envelope (ActuatorLimits) then bounds τ̃ with two-nonzero rows instead of repeating this row's dense
+/// dependence on q, f, v_k and v_{k−1} once per envelope line (5× fewer Jacobian nonzeros, a smaller KKT system).
+class TorqueModel final : public ConstraintSet {
  public:
   struct Row {
     int knot;
     int joint;
-    LinearTorqueSpeedRow envelope_row;
+    double weight;  ///< 1 / s_j (1/N·m)
   };
-  ActuatorLimits(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows,
-                 std::vector<int> knots, std::vector<ReferenceInertia> inertia)
-      : ConstraintSet("actuator_limits", static_cast<int>(rows.size())),
+  TorqueModel(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows, std::vector<int> knots,
+              std::vector<ReferenceInertia> inertia)
+      : ConstraintSet("torque_model", static_cast<int>(rows.size())),
         ctx_(ctx),
         legs_(legs),
         rows_(std::move(rows)),
@@ -668,6 +669,7 @@ class ActuatorLimits final : public ConstraintSet {
     SparseBlock& q = declare_jacobian(ctx.vars.q);
     SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
     SparseBlock& v = declare_jacobian(ctx.vars.v);
+    declare_jacobian(ctx.vars.tau).declare_diagonal(0, 0, num_rows());
     for (std::size_t r = 0; r < rows_.size(); ++r) {
       const int k = rows_[r].knot, rr = static_cast<int>(r);
       if (in_stance(k)) {
@@ -680,8 +682,6 @@ class ActuatorLimits final : public ConstraintSet {
         const auto [now, before] = acceleration_knots(k);
         v.declare_dense(rr, nv(ctx) * now, 1, nv(ctx));
         v.declare_dense(rr, nv(ctx) * before, 1, nv(ctx));
-      } else if (rows_[r].envelope_row.b != 0) {
-        v.declare(rr, nv(ctx) * k + 6 + rows_[r].joint);
       }
     }
     declare_hessians();
@@ -717,10 +717,10 @@ class ActuatorLimits final : public ConstraintSet {
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
     std::size_t r = 0;
     for (int k : knots_) {
-      // Σ_r λ_r a_r τ_j(r): the rows of knot k as one weighted sum of its joint torques.
+      // Σ_r λ_r τ_j(r) / s_j(r): the rows of knot k as one weighted sum of its joint torques.
       VecXd w = VecXd::Zero(ctx_.model->n_joints);
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
-        w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].envelope_row.a;
+        w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].weight;
       }
       if (exact_at(k)) {
         // wᵀτ = wᵀS[M(q) v̇ + h(q, v_k)] with v̇ = (v_k − v_{k−1})/dt. Second order over [x_q, v_k] with v̇ held
@@ -825,8 +825,8 @@ class ActuatorLimits final : public ConstraintSet {
   }
 
   void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
-    lower.setConstant(-kUnbounded);
-    for (std::size_t r = 0; r < rows_.size(); ++r) upper[static_cast<long>(r)] = rows_[r].envelope_row.c;
+    lower.setZero();
+    upper.setZero();
   }
   void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
     std::size_t r = 0;
@@ -834,12 +834,13 @@ class ActuatorLimits final : public ConstraintSet {
       const VecXd tau = torques(x, k);
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         const Row& row = rows_[r];
-        const double qd = x[ctx_.vars.v][nv(ctx_) * k + 6 + row.joint];
-        g[static_cast<long>(r)] = row.envelope_row.a * tau[row.joint] + row.envelope_row.b * qd;
+        g[static_cast<long>(r)] = row.weight * tau[row.joint] - x[ctx_.vars.tau][static_cast<long>(r)];
       }
     }
   }
   void jacobian(const VariableValues& x, BlockSet& J) const override {
+    SparseBlock& t = J(ctx_.vars.tau);
+    for (int r = 0; r < num_rows(); ++r) t.at(r, r) = -1;
     SparseBlock& q = J(ctx_.vars.q);
     SparseBlock& f = J(ctx_.vars.contact_f);
     SparseBlock& v = J(ctx_.vars.v);
@@ -853,9 +854,8 @@ class ActuatorLimits final : public ConstraintSet {
         for (; r < rows_.size() && rows_[r].knot == k; ++r) {
           const Row& row = rows_[r];
           const int rr = static_cast<int>(r);
-          const double a = row.envelope_row.a, b = row.envelope_row.b;
-          Eigen::RowVectorXd d_now = a * d_z.row(row.joint).segment(n_q, n_q);
-          d_now[6 + row.joint] += b;
+          const double a = row.weight;
+          const Eigen::RowVectorXd d_now = a * d_z.row(row.joint).segment(n_q, n_q);
           q.set_block(rr, n_q * k, MatXd(a * d_z.row(row.joint).head(n_q)));
           v.set_block(rr, n_q * k, MatXd(d_now));
           v.set_block(rr, n_q * (k - 1), MatXd(a * d_z.row(row.joint).tail(n_q)));
@@ -880,7 +880,7 @@ class ActuatorLimits final : public ConstraintSet {
       for (; r < rows_.size() && rows_[r].knot == k; ++r) {
         const Row& row = rows_[r];
         const int rr = static_cast<int>(r);
-        const double a = row.envelope_row.a, b = row.envelope_row.b;
+        const double a = row.weight;
         if (in_stance(k)) {
           q.set_block(rr, n_q * k, MatXd(a * d_q.row(row.joint)));
           f.set_block(rr, n_f * k, MatXd(a * d_f.row(row.joint)));
@@ -888,12 +888,8 @@ class ActuatorLimits final : public ConstraintSet {
         if (with_inertia()) {
           const auto [now, before] = acceleration_knots(k);
           const Eigen::RowVectorXd d_vdot = a / dt * inertia_[static_cast<std::size_t>(k)].mass_rows.row(row.joint);
-          Eigen::RowVectorXd d_now = d_vdot, d_before = -d_vdot;
-          (k == now ? d_now : d_before)[6 + row.joint] += b;
-          v.set_block(rr, n_q * now, MatXd(d_now));
-          v.set_block(rr, n_q * before, MatXd(d_before));
-        } else if (b != 0) {
-          v.at(rr, n_q * k + 6 + row.joint) = b;
+          v.set_block(rr, n_q * now, MatXd(d_vdot));
+          v.set_block(rr, n_q * before, MatXd(-d_vdot));
         }
       }
     }
@@ -987,6 +983,53 @@ class ActuatorLimits final : public ConstraintSet {
   std::vector<int> leg_branch_;            // per leg: the index of its branch in branches_
   Workspaces workspaces_;
   mutable std::vector<Branch> branches_;   // the Hessian, branch by branch
+};
+
+/// AAKD: each joint's torque inside its linear torque-speed envelope, a τ + b q̇ ≤ c, on the torque variables
+/// (τ = s_j τ̃, TorqueModel) and divided by s_j: a τ̃_p + (b / s_j) q̇ ≤ c / s_j. Linear, two nonzeros a row; an
+/// envelope row without speed term (b = 0) is a bound on τ̃ (torque_variable_bounds) instead.
+class ActuatorLimits final : public ConstraintSet {
+ public:
+  struct Row {
+    int pair;   ///< index of the torque variable (torque_pairs)
+    int knot;
+    int joint;
+    double a, b, c;  ///< the envelope row divided by s_j
+  };
+  ActuatorLimits(const KdContext& ctx, std::vector<Row> rows)
+      : ConstraintSet("actuator_limits", static_cast<int>(rows.size())), ctx_(ctx), rows_(std::move(rows)) {
+    provide_zero_hessian();
+    SparseBlock& t = declare_jacobian(ctx.vars.tau);
+    SparseBlock& v = declare_jacobian(ctx.vars.v);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      t.declare(static_cast<int>(r), rows_[r].pair);
+      v.declare(static_cast<int>(r), speed_index(rows_[r]));
+    }
+  }
+  int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setConstant(-kUnbounded);
+    for (std::size_t r = 0; r < rows_.size(); ++r) upper[static_cast<long>(r)] = rows_[r].c;
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const Row& row = rows_[r];
+      g[static_cast<long>(r)] = row.a * x[ctx_.vars.tau][row.pair] + row.b * x[ctx_.vars.v][speed_index(row)];
+    }
+  }
+  void jacobian(const VariableValues&, BlockSet& J) const override {
+    SparseBlock& t = J(ctx_.vars.tau);
+    SparseBlock& v = J(ctx_.vars.v);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      t.at(static_cast<int>(r), rows_[r].pair) = rows_[r].a;
+      v.at(static_cast<int>(r), speed_index(rows_[r])) = rows_[r].b;
+    }
+  }
+
+ private:
+  int speed_index(const Row& row) const { return nv(ctx_) * row.knot + 6 + row.joint; }
+  KdContext ctx_;
+  std::vector<Row> rows_;
 };
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -1099,32 +1142,67 @@ std::vector<ReferenceInertia> reference_inertia(const Model& model, const Torque
   return out;
 }
 
-std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<std::vector<LinearEnvelope>> envelopes,
-                                                     bool with_inertia) {
-  const Model& model = *ctx.model;
-  const KnotPlan& plan = *ctx.plan;
+std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, const std::vector<LegChain>& legs,
+                                     bool with_inertia) {
   std::vector<char> on_leg(static_cast<std::size_t>(model.n_joints), 0);
   for (const LegChain& leg : legs) {
     for (int j : leg.joints) on_leg[static_cast<std::size_t>(j)] = 1;
   }
-  std::vector<ActuatorLimits::Row> rows;
-  std::vector<int> knots;
+  std::vector<TorquePair> pairs;
   for (int k = 0; k < plan.num_knots; ++k) {
     const bool stance = std::any_of(plan.stance[k].begin(), plan.stance[k].end(), [](char c) { return c != 0; });
     // Without inertia, flight knots and arms carry no approximate torque (zero contact forces, no contacts).
     if (!stance && !with_inertia) continue;
-    knots.push_back(k);
     for (int j = 0; j < model.n_joints; ++j) {
-      if (!with_inertia && !on_leg[static_cast<std::size_t>(j)]) continue;
-      for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
-        if (row.a != 0) rows.push_back({k, j, row});  // speed rows are variable bounds on q̇
-      }
+      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j});
     }
   }
+  return pairs;
+}
+
+std::unique_ptr<ConstraintSet> make_torque_model(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                 const std::vector<TorquePair>& pairs, const VecXd& torque_scale,
+                                                 bool with_inertia) {
+  std::vector<TorqueModel::Row> rows;
+  std::vector<int> knots;
+  for (const TorquePair& p : pairs) {
+    if (knots.empty() || knots.back() != p.knot) knots.push_back(p.knot);
+    rows.push_back({p.knot, p.joint, 1 / torque_scale[p.joint]});
+  }
   std::vector<ReferenceInertia> inertia;
-  if (with_inertia && plan.num_knots > 1) inertia = reference_inertia(model, *ctx.linearisation);
-  return std::make_unique<ActuatorLimits>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
+  if (with_inertia && ctx.plan->num_knots > 1) inertia = reference_inertia(*ctx.model, *ctx.linearisation);
+  return std::make_unique<TorqueModel>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
+}
+
+std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<TorquePair>& pairs,
+                                                     const std::vector<std::vector<LinearEnvelope>>& envelopes,
+                                                     const VecXd& torque_scale) {
+  std::vector<ActuatorLimits::Row> rows;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto [k, j] = pairs[i];
+    const double s = torque_scale[j];
+    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
+      // Speed rows (a = 0) are bounds on q̇, pure torque rows (b = 0) bounds on τ̃.
+      if (row.a != 0 && row.b != 0) rows.push_back({static_cast<int>(i), k, j, row.a, row.b / s, row.c / s});
+    }
+  }
+  return std::make_unique<ActuatorLimits>(ctx, std::move(rows));
+}
+
+void torque_variable_bounds(const std::vector<TorquePair>& pairs,
+                            const std::vector<std::vector<LinearEnvelope>>& envelopes, const VecXd& torque_scale,
+                            VariableSet& tau) {
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto [k, j] = pairs[i];
+    const long p = static_cast<long>(i);
+    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
+      if (row.a == 0 || row.b != 0) continue;
+      // a s τ̃ ≤ c: an upper bound for a > 0, a lower one for a < 0.
+      const double limit = row.c / (row.a * torque_scale[j]);
+      if (row.a > 0) tau.upper[p] = std::min(tau.upper[p], limit);
+      else tau.lower[p] = std::max(tau.lower[p], limit);
+    }
+  }
 }
 
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& w) {

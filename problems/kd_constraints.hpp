@@ -53,14 +53,26 @@ struct ReferenceInertia {
 /// Per knot, for every knot of the linearisation.
 std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at);
 
-/// AAKD: each joint's approximate torque inside its linear torque-speed envelope. The paper's form
-/// (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance knots. With inertia: plus M(q̄) v̇ + h(q̄, v̄)
-/// on every joint at every stance knot, and the exact flight_torques at flight knots, so that push-off accelerations
-/// and the limbs' swing in flight are bounded too.
-/// `envelopes[k][j]`: joint j's linear envelope at knot k.
-std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<LegChain>& legs,
-                                                     std::vector<std::vector<LinearEnvelope>> envelopes,
-                                                     bool with_inertia);
+/// AAKD: the (knot, joint) pairs that carry an approximate torque, one torque variable each, knot-major. With
+/// inertia every joint at every knot; the paper's form (with_inertia = false): the leg joints at stance knots.
+std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, const std::vector<LegChain>& legs,
+                                     bool with_inertia);
+/// AAKD: the torque variables τ̃ (in units of torque_scale, dim n, N·m) equal the approximate torque model, one
+/// equality row per pair. The paper's form (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance
+/// knots. With inertia: plus M(q̄) v̇ + h(q̄, v̄) on every joint at every stance knot, and the exact flight_torques at
+/// flight knots, so that push-off accelerations and the limbs' swing in flight are bounded too.
+std::unique_ptr<ConstraintSet> make_torque_model(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                 const std::vector<TorquePair>& pairs, const VecXd& torque_scale,
+                                                 bool with_inertia);
+/// AAKD: the envelope rows with a speed term on the torque variables. `envelopes[k][j]`: joint j's linear envelope
+/// at knot k.
+std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<TorquePair>& pairs,
+                                                     const std::vector<std::vector<LinearEnvelope>>& envelopes,
+                                                     const VecXd& torque_scale);
+/// The envelope rows without a speed term, as bounds on the torque variables (tau: dim pairs.size()).
+void torque_variable_bounds(const std::vector<TorquePair>& pairs,
+                            const std::vector<std::vector<LinearEnvelope>>& envelopes, const VecXd& torque_scale,
+                            VariableSet& tau);
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& weights);
 
 /// The linearised leg torques (dim n; zero off the legs) at knot k, templated for autodiff.

@@ -30,6 +30,14 @@ constexpr double kMaxNormalForce_N = 2000;
 /// Linearised joints of the paper's leg Jacobian approximation, by joint-name suffix.
 constexpr std::array<const char*, 3> kLinearisedJointSuffixes = {"hip_yaw", "hip_abad", "ankle"};
 
+/// The torque limit of an envelope at standstill: its row without speed term (a τ ≤ c with a > 0).
+double standstill_torque_limit(const LinearEnvelope& envelope) {
+  for (const LinearTorqueSpeedRow& row : envelope.rows) {
+    if (row.a > 0 && row.b == 0) return row.c / row.a;
+  }
+  throw InternalError("linear envelope without a torque cap row");
+}
+
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -376,14 +384,8 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   ids_.contact_p = nlp_.add_variables(std::move(cp));
   ids_.contact_f = nlp_.add_variables(std::move(cf));
 
-  // ---- constraints and cost ----
-  linearisation_ = correction ? correction->linearisation : TorqueLinearisation{plan_.q_ref, plan_.v_ref};
-  const KdContext ctx{&model_, &plan_, ids_, &linearisation_};
-  nlp_.add_constraint(make_centroidal_dynamics(ctx));
-  nlp_.add_constraint(make_kinematic_agreement(ctx));
-  nlp_.add_constraint(make_integration(ctx));
-  nlp_.add_constraint(make_stationary_contacts(ctx));
-  nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
+  // ---- AAKD: envelopes and torque variables ----
+  std::vector<std::vector<LinearEnvelope>> envelopes;
   if (actuators) {
     if (correction != nullptr) {
       AAKD_DEMAND(correction->linearisation.q.size() == static_cast<std::size_t>(K) &&
@@ -393,7 +395,6 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
     }
     // One envelope per joint and knot, at the knot's bus voltage (uniform unless corrected); equal voltages share fits.
     std::map<double, std::vector<LinearEnvelope>> fits;
-    std::vector<std::vector<LinearEnvelope>> envelopes;
     for (int k = 0; k < K; ++k) {
       const double volts = correction ? correction->bus_voltage_V[static_cast<std::size_t>(k)] : bus_voltage_V;
       auto [it, fresh] = fits.try_emplace(volts);
@@ -411,9 +412,49 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
       }
       envelopes.push_back(it->second);
     }
-    nlp_.add_constraint(make_actuator_limits(ctx, legs_, std::move(envelopes), spec.actuator_inertia));
+    // Torque variables in units of each joint's limit at standstill (the same in every round: the planning
+    // voltage's), so that they and their rows are O(1) like the rest of the NLP.
+    torque_scale_.resize(n);
+    for (int j = 0; j < n; ++j) {
+      torque_scale_[j] = standstill_torque_limit(
+          actuators->linear_envelope(actuators->index_of(model.joint_names[j]), bus_voltage_V));
+    }
+    torque_pairs_ = torque_pairs(model, plan_, legs_, spec.actuator_inertia);
+    VariableSet tau("tau", static_cast<int>(torque_pairs_.size()));
+    torque_variable_bounds(torque_pairs_, envelopes, torque_scale_, tau);
+    ids_.tau = nlp_.add_variables(std::move(tau));
+  }
+
+  // ---- constraints and cost ----
+  linearisation_ = correction ? correction->linearisation : TorqueLinearisation{plan_.q_ref, plan_.v_ref};
+  const KdContext ctx{&model_, &plan_, ids_, &linearisation_};
+  nlp_.add_constraint(make_centroidal_dynamics(ctx));
+  nlp_.add_constraint(make_kinematic_agreement(ctx));
+  nlp_.add_constraint(make_integration(ctx));
+  nlp_.add_constraint(make_stationary_contacts(ctx));
+  nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
+  if (actuators) {
+    nlp_.add_constraint(make_torque_model(ctx, legs_, torque_pairs_, torque_scale_, spec.actuator_inertia));
+    nlp_.add_constraint(make_actuator_limits(ctx, torque_pairs_, envelopes, torque_scale_));
   }
   nlp_.add_cost(make_tracking_cost(ctx, spec.weights));
+  start_from(nlp_.initial_point());
+}
+
+void KdProblem::start_from(const VecXd& x) {
+  VecXd start = x;
+  if (!torque_pairs_.empty()) {
+    // τ̃ at the model's value: the torque model holds at the start, as when the envelope read the model directly.
+    const int offset = nlp_.variable_offset(ids_.tau);
+    start.segment(offset, ids_.tau.size).setZero();
+    for (const auto& c : nlp_.constraints()) {
+      if (c->name() != "torque_model") continue;
+      VecXd g(c->num_rows());
+      c->values(nlp_.view(start.data()), g);
+      start.segment(offset, ids_.tau.size) = g;
+    }
+  }
+  nlp_.set_initial_point(start);
 }
 
 VecXd KdProblem::configuration(int k, const Eigen::Ref<const VecXd>& x_q) const {
@@ -573,7 +614,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     }
     if (worst_gap <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
-    next_problem->nlp().set_initial_point(result.solve.x);
+    next_problem->start_from(result.solve.x);
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
     // solution's multipliers too.
     IpoptOptions warm = options;

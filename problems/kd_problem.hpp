@@ -10,11 +10,13 @@
 ///   r, ṙ, r̈ (3 each) CoM position, velocity, acceleration (world)
 ///   h, ḣ    (3 each) centroidal angular momentum and its rate (world axes, about the CoM)
 ///   c_i, f_i (3 per foot contact) contact positions and forces (world)
+///   τ̃       (AAKD) the approximate joint torques, one per (knot, joint) with a torque model, in units of the
+///                   joint's torque limit at standstill: the envelope bounds them, an equality ties them to the model
 /// Constraint sets (each a class in kd_constraints.cpp): centroidal dynamics, kinematic agreement (r = CoM(q),
 /// c_i = FK_i(q), h = A_CAM(q) v), backward-Euler integration, stationary stance contacts, linearised friction
-/// pyramid, terrain (bounds), terminal set (bounds) and, for AAKD, the actuator envelope on the approximate
-/// torques τ ≈ −Sⱼ Σ J_c,iᵀ f_i with leg Jacobians linearised in hip yaw, hip ab/ad and ankle (plus, with
-/// actuator_inertia, M v̇ + h: linearised at stance knots, exact at flight knots).
+/// pyramid, terrain (bounds), terminal set (bounds) and, for AAKD, the torque model τ̃ = τ/s and the actuator
+/// envelope on τ̃, with the approximate torques τ ≈ −Sⱼ Σ J_c,iᵀ f_i with leg Jacobians linearised in hip yaw,
+/// hip ab/ad and ankle (plus, with actuator_inertia, M v̇ + h: linearised at stance knots, exact at flight knots).
 #include <memory>
 #include <string>
 #include <vector>
@@ -60,6 +62,13 @@ std::vector<LegChain> leg_chains(const Model& model, const KnotPlan& plan);
 /// Handles of the NLP's variable sets (one set per group, knot-major).
 struct KdVariables {
   VariableId q, v, com, com_vel, com_acc, h, hdot, contact_p, contact_f;
+  VariableId tau;  ///< AAKD only: one per torque_pairs entry, in units of the joint's torque scale
+};
+
+/// A joint at a knot whose approximate torque AAKD bounds (kd_constraints.hpp, torque_pairs).
+struct TorquePair {
+  int knot;
+  int joint;
 };
 
 /// Where the AAKD torque model is linearised, per knot: the leg Jacobians in hip yaw, hip ab/ad and ankle, and the
@@ -103,12 +112,17 @@ class KdProblem {
 
   const TorqueLinearisation& linearisation() const { return linearisation_; }
 
+  /// Sets the initial point to x with the torque variables (AAKD) at the torque model's value there.
+  void start_from(const VecXd& x);
+
  private:
   const Model& model_;
   const MotionSpec& spec_;
   KnotPlan plan_;
   std::vector<LegChain> legs_;
   TorqueLinearisation linearisation_;  // read by the actuator rows at every evaluation
+  std::vector<TorquePair> torque_pairs_;  // AAKD: what the torque variables stand for
+  VecXd torque_scale_;                    // AAKD: the unit of each joint's torque variables (N·m), dim n
   Problem nlp_;
   KdVariables ids_;
 };

@@ -192,6 +192,53 @@ TEST(Formulation, TorqueFractionScalesTheEnvelopeRows) {
   const VecXd gap2 = actuator_rows(a, x2).second - actuator_rows(b, x2).second;
   EXPECT_GT(gap1.cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_LT((gap2 - 2 * gap1).cwiseAbs().maxCoeff(), 1e-9 * (1 + gap1.cwiseAbs().maxCoeff()));
+  // The rows without speed term are the torque variables' bounds: they scale by s too.
+  const auto torque_bounds = [](const KdProblem& p) {
+    const int n = p.nlp().num_variables();
+    VecXd lower(n), upper(n);
+    p.nlp().variable_bounds(lower, upper);
+    const int t0 = p.nlp().variable_offset(p.ids().tau);
+    return std::pair{VecXd(lower.segment(t0, p.ids().tau.size)), VecXd(upper.segment(t0, p.ids().tau.size))};
+  };
+  const auto [lower_a, cap_a] = torque_bounds(a);
+  const auto [lower_b, cap_b] = torque_bounds(b);
+  ASSERT_GT(cap_a.size(), 0);
+  EXPECT_LT((cap_b - kFraction * cap_a).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((lower_b - kFraction * lower_a).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((lower_a + cap_a).cwiseAbs().maxCoeff(), 1e-12);  // point-symmetric envelope
+}
+
+TEST(Formulation, TorqueVariablesStartAtTheTorqueModel) {
+  // The solve (and every refinement round) starts with τ̃ at the model's value, as if the envelope read the model
+  // directly: the torque-model rows hold there, wherever the point is.
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  const MotionSpec spec = short_spec("aakd");
+  KdProblem problem(model, spec, &actuators, set.battery.open_circuit_voltage_V);
+  const auto model_rows = [&] {
+    const Problem& nlp = problem.nlp();
+    const VecXd x = nlp.initial_point();
+    for (const auto& c : nlp.constraints()) {
+      if (c->name() != "torque_model") continue;
+      VecXd g(c->num_rows());
+      c->values(nlp.view(x.data()), g);
+      return g;
+    }
+    ADD_FAILURE() << "no torque_model";
+    return VecXd();
+  };
+  EXPECT_LT(model_rows().cwiseAbs().maxCoeff(), 1e-12);
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0, 0.05);
+  VecXd x = problem.nlp().initial_point();
+  for (int i = 0; i < x.size(); ++i) x[i] += noise(rng);
+  problem.start_from(x);
+  EXPECT_LT(model_rows().cwiseAbs().maxCoeff(), 1e-12);
+  const int t0 = problem.nlp().variable_offset(problem.ids().tau);
+  const VecXd start = problem.nlp().initial_point();
+  EXPECT_EQ((start.head(t0) - x.head(t0)).cwiseAbs().maxCoeff(), 0.0);  // only τ̃ moved (the last set)
+  EXPECT_GT((start.tail(problem.ids().tau.size) - x.tail(problem.ids().tau.size)).cwiseAbs().maxCoeff(), 1e-3);
 }
 
 TEST(MotionSpecFile, ShippedMotionsLoad) {

@@ -3,6 +3,10 @@
 // its exact inverse-dynamics torques pass the validator (the refinement converged).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
 #include "models/dynamics.hpp"
 #include "models/urdf_loader.hpp"
 #include "problems/kd_problem.hpp"
@@ -74,13 +78,19 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
   const Mat3d R_target = so3_exp<double>(Vec3d(spec.rotation_axis_W * spec.rotation_angle)) * base_rotation<double>(q0);
   const Vec3d err = so3_log<double>(Mat3d(R_target.transpose() * base_rotation<double>(q1)));
   EXPECT_LT(err.norm(), std::sqrt(3.0) * spec.orientation_tolerance + kResidualTol);
-  // The base really turned through the angle: integrate the body rates over the plan.
-  double turned = 0;
+  // The base really turned through the angle (not a rotation equal to it modulo 2π): the twist of R_k R_0ᵀ about
+  // the axis, unwrapped from knot to knot. (Summing the increments projected on the axis under-counts by the
+  // off-axis part of the rotation: 0.22–0.26 rad on front flips that roll and yaw in flight.)
+  const Vec3d axis = spec.rotation_axis_W.normalized();
+  double turned = 0, twist_before = 0;
   for (int k = 1; k < t.samples(); ++k) {
-    const VecXd qa = t.q.row(k - 1).transpose(), qb = t.q.row(k).transpose();
-    turned += spec.rotation_axis_W.dot(base_rotation<double>(qa) * difference(model, qa, qb).head<3>());
+    const Eigen::Quaterniond rel(Mat3d(base_rotation<double>(VecXd(t.q.row(k).transpose())) *
+                                       base_rotation<double>(q0).transpose()));
+    const double twist = 2 * std::atan2(rel.vec().dot(axis), rel.w());
+    turned += std::remainder(twist - twist_before, 2 * std::numbers::pi);  // the step, wrapped into [−π, π]
+    twist_before = twist;
   }
-  EXPECT_NEAR(turned, spec.rotation_angle, 2 * spec.orientation_tolerance + 0.05);
+  EXPECT_NEAR(turned, spec.rotation_angle, std::sqrt(3.0) * spec.orientation_tolerance + kResidualTol);
 }
 
 // Every shipped motion (a motion joins once its convergence has been verified with this formulation, issue 4).
