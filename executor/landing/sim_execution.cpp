@@ -61,7 +61,7 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
   int pushed_steps = 0;
   while (sim.time() + slack < end) {
     const bool pushing = pushed_steps < push_steps && sim.time() + slack >= push.time_s;
-    if (pushing) sim.set_base_force_W(push.impulse_Ns_W / (push_steps * dt));
+    if (pushing) sim.set_com_force_W(push.impulse_Ns_W / (push_steps * dt));
     if (sim.time() + slack >= next_control) {
       sensors.read(readings);
       controller.update(readings, commands);
@@ -73,7 +73,7 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
       }
     }
     sim.step(commands);
-    if (pushing && ++pushed_steps == push_steps) sim.set_base_force_W(Vec3d::Zero());
+    if (pushing && ++pushed_steps == push_steps) sim.set_com_force_W(Vec3d::Zero());
     sensors.record(sim);
     if (log) log->append(sim, commands, readings);
     const StepReport& r = sim.report();

@@ -38,7 +38,7 @@ struct ExecutionOutcome {
   ControllerTimings timings;
 };
 
-/// A push: a constant force on the torso (at the base origin) from time_s for duration_s whose integral is
+/// A push: a constant force at the CoM from time_s for duration_s (so it adds no angular momentum) whose integral is
 /// impulse_Ns_W; none when time_s < 0. Applied as a force, not as a jump in velocity, so that the IMU measures it
 /// as an accelerometer would (a velocity set from outside is invisible to it: the estimator missed the whole 5 N·s,
 /// 0.2 m/s, and placed the feet for the velocity before the push).

@@ -34,6 +34,7 @@ Simulator::Simulator(const Model& model, const ActuatorSet& actuators, SimConfig
       config_(std::move(config)),
       actuators_(actuators, kEnvelopeOptions),
       data_(model),
+      com_data_(model),
       factor_(tree_cholesky(model)) {
   AAKD_DEMAND(config_.time_step_s > 0, "time step must be > 0");
   const int n = model_.n_joints;
@@ -318,8 +319,10 @@ void Simulator::step(std::span<const JointCommand> commands) {
   AAKD_DEMAND(factorize(factor_, data_.M), "mass matrix is not positive definite");
   // In place, so that the step allocates nothing while the number of constraint rows stays the same.
   tau_ -= data_.nle;
-  // A force at the base origin: generalized force Jᵀf = [0; R_WBᵀ f] on the base twist [ω_B, v_B].
-  tau_.segment<3>(3) += base_rotation<double>(q_).transpose() * base_force_W_;
+  if (!com_force_W_.isZero()) {  // generalized force J_comᵀ f
+    centroidal_momentum_matrix(model_, com_data_, q_);
+    tau_.noalias() += com_data_.J_com.transpose() * com_force_W_;
+  }
   solve_Lt(factor_, tau_.data());
   solve_L(factor_, tau_.data());
   v_free_ = v_ + dt * tau_;

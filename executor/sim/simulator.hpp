@@ -62,9 +62,9 @@ class Simulator {
   void reset(const VecXd& q, const VecXd& v, double time_s = 0);
   /// Advances one time step with the given driver commands (dim n, model joint order).
   void step(std::span<const JointCommand> commands);
-  /// An external force (N, world axes) on the base at its frame origin, applied at every step until changed (a push).
-  /// It enters the dynamics, so the IMU's accelerometer measures it.
-  void set_base_force_W(const Vec3d& force_W) { base_force_W_ = force_W; }
+  /// An external force (N, world axes) at the centre of mass, applied at every step until changed (a push: it
+  /// changes the linear momentum only). It enters the dynamics, so the IMU's accelerometer measures it.
+  void set_com_force_W(const Vec3d& force_W) { com_force_W_ = force_W; }
 
   const VecXd& q() const { return q_; }
   const VecXd& v() const { return v_; }
@@ -111,6 +111,8 @@ class Simulator {
 
   // Workspaces (preallocated; resized only when the number of constraint rows changes).
   Data<double> data_;
+  Data<double> com_data_;  ///< J_com for com_force_W_ (data_ keeps the step's kinematics)
+  Vec3d com_force_W_ = Vec3d::Zero();
   TreeCholesky factor_;  ///< M = LᵀL
   VecXd tau_, v_free_, v_next_, dv_;
   Mat3X<double> J_point_;
@@ -127,7 +129,6 @@ class Simulator {
   std::vector<Mat3d> row_frame_;        ///< per contact block: columns n, t1, t2 (world)
   enum class JointRow { Friction, LowerStop, UpperStop };
   std::vector<std::pair<int, JointRow>> row_joint_;  ///< per scalar row: joint and kind
-  Vec3d base_force_W_ = Vec3d::Zero();
   std::vector<Vec3d> warm_contact_;     ///< per model contact: impulse (n, t1, t2) of the last step
   VecXd warm_friction_, warm_lower_, warm_upper_;  ///< per joint
   std::vector<double> qd_actuator_, tau_actuator_order_;  ///< actuator-order buffers for the battery model

@@ -261,9 +261,10 @@ std::vector<JointCommand> hold_pose(const VecXd& q, double kp, double kd) {
   return cmd;
 }
 
-// A push is a force on the torso: the whole robot's linear momentum changes by exactly its impulse, and the base's
-// acceleration (what the IMU's accelerometer integrates) carries it, unlike a velocity set from outside.
-TEST(Simulator, BaseForceChangesMomentumByItsImpulseAndShowsInTheAcceleration) {
+// A push is a force at the CoM: the whole robot's linear momentum changes by exactly its impulse, its angular momentum
+// not at all, and the base's acceleration (what the IMU's accelerometer integrates) carries it, unlike a velocity set
+// from outside.
+TEST(Simulator, ComForceChangesMomentumByItsImpulseAndShowsInTheAcceleration) {
   const Model& model = humanoid();
   SimConfig config;
   config.terrain.ground_height = -1e3;  // free flight
@@ -273,22 +274,26 @@ TEST(Simulator, BaseForceChangesMomentumByItsImpulseAndShowsInTheAcceleration) {
   Data<double> data(model);
   const auto momentum = [&] {
     centroidal_dynamics(model, data, sim.q(), sim.v());
-    return Vec3d(data.h_G.tail<3>());
+    return Vec6d(data.h_G);  // [k_G, l]
   };
-  const Vec3d before = momentum();
+  const Vec6d before = momentum();
   const Vec3d impulse_Ns_W(3, -4, 0);
   constexpr int kSteps = 20;
-  sim.set_base_force_W(impulse_Ns_W / (kSteps * sim.time_step()));
+  sim.set_com_force_W(impulse_Ns_W / (kSteps * sim.time_step()));
   Vec3d base_dv_from_accel = Vec3d::Zero(), base_v_before = base_rotation<double>(sim.q()) * sim.v().segment<3>(3);
   for (int k = 0; k < kSteps; ++k) {
     const Mat3d R = base_rotation<double>(sim.q());
     sim.step(limp);
     base_dv_from_accel += R * sim.report().vdot.segment<3>(3) * sim.time_step();
   }
-  sim.set_base_force_W(Vec3d::Zero());
+  sim.set_com_force_W(Vec3d::Zero());
   const Vec3d gravity_Ns = model.total_mass() * model.gravity * kSteps * sim.time_step();
   // Momentum is exact up to the integrator's drift over 20 ms (FreeFlightConservesEnergyAndMomentum: ~3e-3 per s).
-  EXPECT_LT((momentum() - before - gravity_Ns - impulse_Ns_W).norm(), 1e-3 * impulse_Ns_W.norm());
+  const Vec6d change = momentum() - before;
+  EXPECT_LT((change.tail<3>() - gravity_Ns - impulse_Ns_W).norm(), 1e-3 * impulse_Ns_W.norm());
+  // No moment about the CoM: the angular momentum keeps its zero up to the same drift (a 5 N·s push 0.1 m off the
+  // CoM would give 0.5 N·m·s).
+  EXPECT_LT(change.head<3>().norm(), 5e-3);
   // The base moves with the push (its velocity change is mostly the impulse over the mass; the rest is rotation):
   // the accelerations the IMU sees add up to it within the frame rotation over the push.
   const Vec3d base_dv = base_rotation<double>(sim.q()) * sim.v().segment<3>(3) - base_v_before;
