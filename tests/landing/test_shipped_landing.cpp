@@ -1,8 +1,9 @@
-// Issue 6's regression on shipped motions, as a user runs them: `aakd plan` the lateral and the forward jump (KD,
-// ~8 s and ~30 s), then `aakd execute --sim` lands and stands on the nominal seed, and the robustness campaign (the
-// issue's perturbations) keeps its success rate. Measured on seeds 0–19: lateral 19/20 (49/50 on seeds 0–49);
-// forward 17/20 with the landing's CoM task (LandingMiddleTask::CenterOfMass), 15/20 with the paper's centroidal
-// task, which this test therefore rejects.
+// Issue 6's regression on shipped motions, as a user runs them: `aakd plan` the lateral and the forward jump (KD), the
+// lateral jump and the 180° spin (AAKD, ~20–40 s each), then `aakd execute --sim` lands and stands on the nominal
+// seed, and the robustness campaign (the issue's perturbations, seeds 0–19) keeps its success rate. Measured
+// (session 6): 20/20 for both KD jumps and the AAKD lateral jump, 18/20 for the spin. Before the estimator's no-slip
+// gate and the push as a force the spin made 6/20 and the KD forward jump 17/20; with the paper's centroidal task
+// instead of the CoM task (LandingMiddleTask) the forward jump made 15/20.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,10 +24,15 @@ namespace fs = std::filesystem;
 const std::string kAakd = std::string(AAKD_BINARY_DIR) + "/cli/aakd";
 const std::string kMotions = std::string(AAKD_SOURCE_DIR) + "/problems/motions/";
 const std::string kUrdf = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
-/// Campaign trials and the rate they must reach: 0.8 leaves the lateral jump (19/20) room for two more failures
-/// from a different machine's round-off, the forward jump (17/20) for one.
+/// Campaign trials, and the rates they must reach: the issue's 90 % where 20/20 was measured (room for two failures
+/// from a different machine's round-off); 75 % for the spin (18/20 measured, 6/20 without the estimator fixes).
 constexpr int kTrials = 20;
-constexpr double kMinSuccess = 0.8;
+constexpr double kIssueSuccess = 0.9;
+constexpr double kSpinSuccess = 0.75;
+/// Foot slide on the nominal seed (the criterion is 5 cm): the jumps slide < 0.1 mm; the spin's feet pivot 2.8 cm
+/// while the landing stops its 3.6 N·m·s of yaw.
+constexpr double kJumpMaxSlide_m = 0.02;
+constexpr double kSpinMaxSlide_m = 0.04;
 
 int shell(const std::string& command) {
   const int status = std::system(command.c_str());
@@ -40,13 +46,16 @@ std::string read_text(const fs::path& path) {
   return s.str();
 }
 
-/// Plans `motion` (problems/motions/MOTION.yaml) with KD, executes it on the nominal seed and runs the campaign.
-void expect_lands_and_keeps_campaign_rate(const std::string& motion) {
-  const fs::path dir = fs::temp_directory_path() / ("aakd_shipped_landing_" + motion + std::to_string(::getpid()));
+/// Plans `motion` (problems/motions/MOTION.yaml) with `planner` (kd | aakd), executes it on the nominal seed (feet
+/// sliding less than `max_slide_m`) and runs the campaign, which must reach `min_success`.
+void expect_lands_and_keeps_campaign_rate(const std::string& motion, const std::string& planner, double max_slide_m,
+                                          double min_success) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("aakd_shipped_landing_" + motion + planner + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path plan = dir / (motion + "_kd.csv");
-  ASSERT_EQ(shell(kAakd + " plan " + kMotions + motion + ".yaml --planner kd --quiet -o " + plan.string() +
+  const fs::path plan = dir / (motion + "_" + planner + ".csv");
+  ASSERT_EQ(shell(kAakd + " plan " + kMotions + motion + ".yaml --planner " + planner + " --quiet -o " + plan.string() +
                   " > /dev/null 2> " + (dir / "plan.err").string()),
             0)
       << read_text(dir / "plan.err");
@@ -60,10 +69,10 @@ void expect_lands_and_keeps_campaign_rate(const std::string& motion) {
   EXPECT_EQ(code, 0) << out;
   EXPECT_TRUE(run["standing"].get<bool>()) << run["reason"];
   // Measured: lateral roll −0.006, pitch −0.0002 rad, slide 0.02 mm; forward |roll|, |pitch| ≤ 0.01 rad, no slide.
-  // The bounds are a quarter and two fifths of the landing criteria's (0.2 rad, 5 cm), as in test_landing_hard.
+  // The tilt bound is a quarter of the landing criterion's (0.2 rad), as in test_landing_hard.
   EXPECT_LT(std::abs(run["final_roll_rad"].get<double>()), 0.05);
   EXPECT_LT(std::abs(run["final_pitch_rad"].get<double>()), 0.05);
-  EXPECT_LT(run["max_slide_m"].get<double>(), 0.02);
+  EXPECT_LT(run["max_slide_m"].get<double>(), max_slide_m);
 
   const fs::path campaign = dir / "campaign.json";
   shell(kAakd + " execute " + plan.string() + " --sim --model " + kUrdf + " --trials " + std::to_string(kTrials) +
@@ -72,16 +81,24 @@ void expect_lands_and_keeps_campaign_rate(const std::string& motion) {
   ASSERT_TRUE(nlohmann::json::accept(trials)) << trials;
   const double rate = nlohmann::json::parse(trials)["success_rate"].get<double>();
   std::cout << motion << " campaign: " << rate * 100 << " % of " << kTrials << " trials\n";
-  EXPECT_GE(rate, kMinSuccess);
+  EXPECT_GE(rate, min_success);
   fs::remove_all(dir);
 }
 
 TEST(ShippedLanding, LateralJumpKdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("lateral_jump");
+  expect_lands_and_keeps_campaign_rate("lateral_jump", "kd", kJumpMaxSlide_m, kIssueSuccess);
 }
 
 TEST(ShippedLanding, ForwardJumpKdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("forward_jump");
+  expect_lands_and_keeps_campaign_rate("forward_jump", "kd", kJumpMaxSlide_m, kIssueSuccess);
+}
+
+TEST(ShippedLanding, LateralJumpAakdLandsAndKeepsItsCampaignRate) {
+  expect_lands_and_keeps_campaign_rate("lateral_jump", "aakd", kJumpMaxSlide_m, kIssueSuccess);
+}
+
+TEST(ShippedLanding, Spin180AakdLandsAndKeepsItsCampaignRate) {
+  expect_lands_and_keeps_campaign_rate("spin180", "aakd", kSpinMaxSlide_m, kSpinSuccess);
 }
 
 }  // namespace
