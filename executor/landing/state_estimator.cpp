@@ -96,6 +96,8 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
       rejected_ticks_[i] = 0;
       ++stance;
     } else {
+      // The point is moving: free it at once, so that its kinematics row does not drag the base along with it.
+      P_.block<3, 3>(6 + 3 * i, 6 + 3 * i).diagonal().array() += std::pow(settings_.swing_point_noise_m_sqrt_s, 2) * dt;
       ++rejected_ticks_[i];
       ++rejected_total_;
     }

@@ -18,7 +18,8 @@
 /// the switches' latency keep a point flagged for a few ticks after it has left the ground, and a leaving foot moves
 /// at metres per second relative to the base. Ungated, those ticks set the flight's velocity: spin180 with the ground
 /// 1.3 cm low (the touchdown-shift perturbation) lifted off with a lateral velocity estimate of +0.76 m/s against a
-/// true −0.03, the feet were placed for it and the robot fell over its left foot. A point rejected for more than
+/// true −0.03, the feet were placed for it and the robot fell over its left foot. A rejected point is also freed
+/// (swing noise) on that tick, so that its kinematics row does not drag the base along. A point rejected for more than
 /// max_rejected_ticks in a row is accepted again, so that an estimate that has really drifted is pulled back.
 #include <vector>
 

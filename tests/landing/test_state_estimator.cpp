@@ -100,12 +100,16 @@ TEST(StateEstimator, LeavingFootStillFlaggedDoesNotSetTheVelocity) {
   constexpr double kKneeFlexRate_radps = 4;
   constexpr int kFlaggedTicks = 4;
   for (const char* knee : {"right_knee", "left_knee"}) r.qd_joint[model.joint_index(knee)] = kKneeFlexRate_radps;
+  const Vec3d p_before = estimator.position_W();
   for (int k = 0; k < kFlaggedTicks; ++k) {
     r.q_joint += r.qd_joint * dt;
     estimator.update(r, all, dt);
   }
   // 0.05 m/s: the no-slip measurement's own noise; the fault is 30× that.
   EXPECT_LT(estimator.velocity_W().norm(), 0.05);
+  // Nor the position: a rejected point is freed at once, so its kinematics row does not drag the base with the foot.
+  // Measured: 8e-8 m; 0.39 mm with the point still pinned for its first rejected tick.
+  EXPECT_LT((estimator.position_W() - p_before).norm(), 1e-4);
   EXPECT_EQ(estimator.rejected_velocity_measurements(), kFlaggedTicks * static_cast<long long>(all.size()));
 }
 
