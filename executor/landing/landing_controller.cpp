@@ -89,6 +89,7 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
     plan_contact_of_point_.push_back(column);
   }
   mpc_contacts_.assign(points_.size(), false);
+  no_contacts_.assign(points_.size(), false);
   support_.assign(points_.size(), false);
   foot_down_.assign(static_cast<size_t>(*std::max_element(foot_of_point_.begin(), foot_of_point_.end()) + 1), false);
 }
@@ -116,7 +117,12 @@ void LandingController::update(const SensorReadings& readings, std::span<JointCo
   }
 
   const auto estimator_start = Clock::now();
-  estimator_.update(readings, phases_.contacts(), std::max(t - last_time_s_, 0.0));
+  // In flight the feet are leaving or in the air: the plan's takeoff has ended and the legs retract, so a switch
+  // still closed (the debounce, the robot lagging the plan) belongs to a moving foot. The IMU alone carries the
+  // estimate until touchdown (spin180, seed 35: the last heel, flagged 6 ms into the flight, took the lateral velocity
+  // estimate 0.5 m/s off).
+  estimator_.update(readings, phase == ExecutionPhase::Flight ? no_contacts_ : phases_.contacts(),
+                    std::max(t - last_time_s_, 0.0));
   timings_.estimator_us.push_back(elapsed_us(estimator_start));
   last_time_s_ = t;
   q_ = estimator_.q();

@@ -180,6 +180,7 @@ class LandingController : public Controller {
   double last_mpc_s_ = -1e9;
   double support_height_m_ = 0;  ///< mean height of the support's points at the last MPC solve (world z)
   std::vector<bool> mpc_contacts_;
+  std::vector<bool> no_contacts_;  ///< all false: the estimator's contacts in flight
   /// Per point: its foot is down, i.e. one of the foot's switches has closed since touchdown. MPC and WBIC take
   /// every point of a foot that is down as a contact, and a foot stays down (the landing never steps):
   ///  - a foot lands flat in the landing posture, but one switch closes first (the toes take the impact, the heel
