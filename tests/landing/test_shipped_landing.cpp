@@ -1,7 +1,7 @@
 // Issue 6's regression on shipped motions, as a user runs them: `aakd plan` the lateral and the forward jump (KD), the
 // lateral jump and the 180° spin (AAKD, ~20–40 s each), then `aakd execute --sim` lands and stands on the nominal
 // seed, and the robustness campaign (the issue's perturbations, seeds 0–19) keeps its success rate. Measured
-// (session 6): 20/20 for both KD jumps and the AAKD lateral jump, 18/20 for the spin. Before the estimator's no-slip
+// (session 6): 20/20 for both KD jumps and the AAKD lateral jump, 17–18/20 for the spin. Before the estimator's no-slip
 // gate and the push as a force the spin made 6/20 and the KD forward jump 17/20; with the paper's centroidal task
 // instead of the CoM task (LandingMiddleTask) the forward jump made 15/20.
 #include <gtest/gtest.h>
@@ -25,7 +25,7 @@ const std::string kAakd = std::string(AAKD_BINARY_DIR) + "/cli/aakd";
 const std::string kMotions = std::string(AAKD_SOURCE_DIR) + "/problems/motions/";
 const std::string kUrdf = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
 /// Campaign trials, and the rates they must reach: the issue's 90 % where 20/20 was measured (room for two failures
-/// from a different machine's round-off); 75 % for the spin (18/20 measured, 6/20 without the estimator fixes).
+/// from a different machine's round-off); 75 % for the spin (17–18/20 measured, 6/20 without the estimator fixes).
 constexpr int kTrials = 20;
 constexpr double kIssueSuccess = 0.9;
 constexpr double kSpinSuccess = 0.75;
