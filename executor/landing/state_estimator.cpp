@@ -72,9 +72,7 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
   Q_.diagonal().head<3>().setConstant(std::pow(settings_.position_noise_m_sqrt_s, 2) * dt);
   Q_.diagonal().segment<3>(3).setConstant(std::pow(settings_.acceleration_noise_mps2_sqrt_s, 2) * dt);
   for (int i = 0; i < n_points; ++i) {
-    // A point the gate rejected last tick is moving: free, like a point in the air.
-    const bool pinned = contact[i] && rejected_ticks_[i] == 0;
-    const double s = pinned ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
+    const double s = contact[i] ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
     Q_.diagonal().segment<3>(6 + 3 * i).setConstant(s * s * dt);
   }
   P_ = F_ * P_ * F_.transpose() + Q_;

@@ -280,25 +280,23 @@ TEST(Simulator, ComForceChangesMomentumByItsImpulseAndShowsInTheAcceleration) {
   const Vec3d impulse_Ns_W(3, -4, 0);
   constexpr int kSteps = 20;
   sim.set_com_force_W(impulse_Ns_W / (kSteps * sim.time_step()));
-  Vec3d base_dv_from_accel = Vec3d::Zero(), base_v_before = base_rotation<double>(sim.q()) * sim.v().segment<3>(3);
+  Vec3d base_dv_W = Vec3d::Zero();  // what the accelerometer integrates (report().vdot is what the IMU reads)
   for (int k = 0; k < kSteps; ++k) {
     const Mat3d R = base_rotation<double>(sim.q());
     sim.step(limp);
-    base_dv_from_accel += R * sim.report().vdot.segment<3>(3) * sim.time_step();
+    base_dv_W += R * sim.report().vdot.segment<3>(3) * sim.time_step();
   }
   sim.set_com_force_W(Vec3d::Zero());
   const Vec3d gravity_Ns = model.total_mass() * model.gravity * kSteps * sim.time_step();
-  // Momentum is exact up to the integrator's drift over 20 ms (FreeFlightConservesEnergyAndMomentum: ~3e-3 per s).
+  // From rest with limp joints nothing else moves the momentum: measured 3e-15 (linear) and 7e-17 (angular) of the
+  // 5 N·s impulse; the bounds are round-off, 1e-9 of it. A force at the base origin instead of the CoM would give
+  // ~0.5 N·m·s of angular momentum (5 N·s at ~0.1 m).
   const Vec6d change = momentum() - before;
-  EXPECT_LT((change.tail<3>() - gravity_Ns - impulse_Ns_W).norm(), 1e-3 * impulse_Ns_W.norm());
-  // No moment about the CoM: the angular momentum keeps its zero up to the same drift (a 5 N·s push 0.1 m off the
-  // CoM would give 0.5 N·m·s).
-  EXPECT_LT(change.head<3>().norm(), 5e-3);
-  // The base moves with the push (its velocity change is mostly the impulse over the mass; the rest is rotation):
-  // the accelerations the IMU sees add up to it within the frame rotation over the push.
-  const Vec3d base_dv = base_rotation<double>(sim.q()) * sim.v().segment<3>(3) - base_v_before;
-  EXPECT_LT((base_dv_from_accel - base_dv).norm(), 0.05 * base_dv.norm());
-  EXPECT_GT((base_dv - model.gravity * kSteps * sim.time_step()).dot(impulse_Ns_W.normalized()),
+  EXPECT_LT((change.tail<3>() - gravity_Ns - impulse_Ns_W).norm(), 1e-9 * impulse_Ns_W.norm());
+  EXPECT_LT(change.head<3>().norm(), 1e-9 * impulse_Ns_W.norm());
+  // The base's own acceleration carries the push: at least half of impulse/m along it (the rest of the robot shares
+  // it through the joints), where a velocity set from outside left vdot, and so the IMU, at free fall.
+  EXPECT_GT((base_dv_W - model.gravity * kSteps * sim.time_step()).dot(impulse_Ns_W.normalized()),
             0.5 * impulse_Ns_W.norm() / model.total_mass());
 }
 
