@@ -139,9 +139,17 @@ void MotorBoardEmulator::on_frame(std::size_t bus, const CanFrame& frame, double
 
 void MotorBoardEmulator::update_release(double now_s) {
   if (!summary_.engaged || summary_.released) return;
-  const bool all_released = std::all_of(motors_.begin(), motors_.end(), [](const Motor& x) {
-    return !x.motor_mode || (x.command.kp == 0 && x.command.tau_ff == 0);
-  });
+  bool all_released = true;
+  for (std::size_t j = 0; j < motors_.size(); ++j) {
+    const Motor& x = motors_[j];
+    // The codec truncates, so a commanded zero decodes up to one quantum away from it (τ_ff 0 → −0.009 N·m).
+    const JointMotor& m = config_.motors[j];
+    const double b2 = m.belt_ratio * m.belt_ratio;
+    const bool no_stiffness = x.command.kp <= quantum(m.protocol.ranges.kp_Nm_per_rad, kGainBits) * b2;
+    const bool no_torque =
+        std::abs(x.command.tau_ff) <= quantum(m.protocol.ranges.torque_Nm, kTorqueBits) * m.belt_ratio;
+    all_released = all_released && (!x.motor_mode || (no_stiffness && no_torque));
+  }
   if (all_released) {
     summary_.released = true;
     summary_.released_at_s = now_s;

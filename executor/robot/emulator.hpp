@@ -61,7 +61,7 @@ struct EmulatorSummary {
   std::uint64_t replies_silenced = 0;  ///< not sent by the silent motor
   std::uint64_t garbage_sent = 0;
   /// The host engaged the motors (some command with kp > 0) and later released all of them (every motor out of
-  /// motor mode or commanded kp = 0 and τ_ff = 0: damping or off), at this time.
+  /// motor mode or commanded kp = 0 and τ_ff = 0 as decoded, within a protocol quantum: damping or off), at this time.
   bool engaged = false;
   bool on_gantry = true;            ///< still held (EmulatorOptions::gantry)
   double gantry_release_s = 0;      ///< emulator time the gantry let go

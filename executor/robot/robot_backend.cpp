@@ -239,7 +239,8 @@ void RobotBackend::decide(double t) {
       return;
   }
   for (int j = 0; j < n_; ++j) {
-    const std::uint32_t flags = limit_command(commands_[j], config_.limits[j]);
+    const std::uint32_t flags = limit_command(commands_[j], config_.limits[j], readings_.q_joint[j],
+                                              readings_.qd_joint[j]);
     if (flags != kLimitNone) {
       ++limited_count_;
       tick_limit_flags_ |= flags;

@@ -177,6 +177,7 @@ JointSafetyLimits joint_limits(const JointMotor& motor, const JointLimits& model
   l.torque_Nm = model_limits.effort > 0 ? std::min(model_limits.effort, protocol_torque) : protocol_torque;
   l.kp_max = r.kp_Nm_per_rad.max * b * b;
   l.kd_max = r.kd_Nms_per_rad.max * b * b;
+  l.feedforward_Nm = protocol_torque;
   return l;
 }
 

@@ -52,8 +52,12 @@ struct JointMotor {
 struct JointSafetyLimits {
   double lower_rad = 0, upper_rad = 0;  ///< commanded positions are kept in [lower, upper]
   double velocity_radps = 0;            ///< |q̇_des| bound; a measured |q̇| above over_speed_factor × this trips
-  double torque_Nm = 0;                 ///< |τ_ff| bound
+  /// Bound on the torque the driver's PD law gives at the measured state, kp·(q_des − q) + kd·(q̇_des − q̇) + τ_ff
+  /// (the model's effort, narrowed by the protocol's torque range).
+  double torque_Nm = 0;
   double kp_max = 0, kd_max = 0;        ///< gain bounds (joint side)
+  /// |τ_ff| bound: the protocol's torque range. It may exceed torque_Nm: τ_ff can cancel part of the PD torque.
+  double feedforward_Nm = 0;
 };
 
 struct SafetySettings {

@@ -44,7 +44,7 @@ bool replace_non_finite(double& x, double safe) {
 
 }  // namespace
 
-std::uint32_t limit_command(JointCommand& c, const JointSafetyLimits& l) {
+std::uint32_t limit_command(JointCommand& c, const JointSafetyLimits& l, double q, double qd) {
   std::uint32_t flags = kLimitNone;
   if (!std::isfinite(c.q_des)) {  // no target: switch the position term off rather than pull towards a guess
     c.q_des = 0.5 * (l.lower_rad + l.upper_rad);
@@ -56,9 +56,23 @@ std::uint32_t limit_command(JointCommand& c, const JointSafetyLimits& l) {
     flags |= kLimitNonFinite;
   clamp_into(c.q_des, l.lower_rad, l.upper_rad, kLimitPosition, flags);
   clamp_into(c.qd_des, -l.velocity_radps, l.velocity_radps, kLimitVelocity, flags);
-  clamp_into(c.tau_ff, -l.torque_Nm, l.torque_Nm, kLimitTorque, flags);
+  clamp_into(c.tau_ff, -l.feedforward_Nm, l.feedforward_Nm, kLimitTorque, flags);
   clamp_into(c.kp, 0, l.kp_max, kLimitGain, flags);
   clamp_into(c.kd, 0, l.kd_max, kLimitGain, flags);
+  const double pd = c.kp * (c.q_des - q) + c.kd * (c.qd_des - qd);
+  const double tau = std::clamp(pd + c.tau_ff, -l.torque_Nm, l.torque_Nm);
+  if (tau != pd + c.tau_ff) {
+    flags |= kLimitTorque;
+    c.tau_ff = tau - pd;
+    if (std::abs(c.tau_ff) > l.feedforward_Nm) {
+      // τ_ff cannot cancel the excess: the PD term alone is beyond tau ± feedforward, so this scale is in [0, 1).
+      c.tau_ff = std::clamp(c.tau_ff, -l.feedforward_Nm, l.feedforward_Nm);
+      const double scale = (tau - c.tau_ff) / pd;
+      c.kp *= scale;
+      c.kd *= scale;
+      flags |= kLimitGain;
+    }
+  }
   return flags;
 }
 

@@ -47,13 +47,19 @@ enum LimitFlag : std::uint32_t {
   kLimitNone = 0,
   kLimitPosition = 1u << 0,   ///< q_des moved into [lower, upper]
   kLimitVelocity = 1u << 1,   ///< q̇_des clamped to ±velocity
-  kLimitTorque = 1u << 2,     ///< τ_ff clamped to ±torque
-  kLimitGain = 1u << 3,       ///< kp or kd clamped to [0, max]
+  kLimitTorque = 1u << 2,     ///< τ_ff moved: the PD law's torque at the measured state kept within ±torque
+  kLimitGain = 1u << 3,       ///< kp or kd clamped to [0, max], or softened to keep the torque within ±torque
   kLimitNonFinite = 1u << 4,  ///< a NaN/inf field replaced: NaN q_des → kp = 0 (no target), others → 0
 };
 
 /// Clamps a joint-side command to the joint's limits in place; returns LimitFlag bits of what changed.
-std::uint32_t limit_command(JointCommand& command, const JointSafetyLimits& limits);
+///
+/// The drivers run the PD law themselves, so the torque bound applies to what the law gives at the measured state
+/// (`q_rad`, `qd_radps`: the last reply), τ = kp·(q_des − q) + kd·(q̇_des − q̇) + τ_ff, not to τ_ff alone: bounding
+/// τ_ff alone would let the gains ask for any torque up to the drivers' flash current limit, and would undo a
+/// controller's τ_ff that cancels part of a large PD term. τ_ff is moved to bring τ within ±torque_Nm (staying within
+/// ±feedforward_Nm); when that is not enough, kp and kd are scaled down so that τ is exactly at the bound.
+std::uint32_t limit_command(JointCommand& command, const JointSafetyLimits& limits, double q_rad, double qd_radps);
 
 /// Measured state against the trip bounds: position beyond the model limits (the commanded range widened by
 /// position_margin_rad) by more than position_trip_margin_rad, or |q̇| above over_speed_factor × the velocity limit.

@@ -1,13 +1,16 @@
 // `aakd execute PLAN --robot ROBOT.yaml` end to end, as a user runs it: `aakd emulate --create-ptys` stands in for
 // the motor boards on the shipped robot config's four SLCAN buses (ptys linked at /tmp/aakd-can/*), the executor
 // runs pre-flight, ramp, the landing controller on a standing plan, then damping and motor-off; the robot log
-// validates like a simulation log and the report shows it. Real time on shared device paths: label `realtime`.
+// validates like a simulation log, the robot stands (no fall in the emulator's summary) and the report shows it.
+// Real time on shared device paths: label `realtime`.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -24,6 +27,7 @@ const std::string kAakd = std::string(AAKD_BINARY_DIR) + "/cli/aakd";
 const std::string kRobot = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.robot.yaml";
 constexpr double kEmulatorSeconds = 30;          // outlives the run; killed at the end
 constexpr auto kPtyWait = std::chrono::seconds(10);
+constexpr auto kEmulatorExitWait = std::chrono::seconds(10);
 
 int shell(const std::string& command) {
   const int status = std::system(command.c_str());
@@ -49,7 +53,12 @@ TEST(ExecuteRobotCli, StandingPlanOverTheEmulatorCompletesAndItsLogValidates) {
   const int code = shell(kAakd + " execute " + plan.string() + " --robot " + kRobot + " -o " + log.string() +
                          " --json --report " + html.string() + " > " + (dir / "run.json").string() + " 2> " +
                          (dir / "run.err").string());
-  shell("kill " + read_text_file(emulator_pid) + " 2>/dev/null");
+  // SIGTERM: the emulator stops and prints its summary; wait for it, the summary is checked below.
+  const std::string pid = read_text_file(emulator_pid);
+  shell("kill " + pid + " 2>/dev/null");
+  const auto exit_deadline = std::chrono::steady_clock::now() + kEmulatorExitWait;
+  while (shell("kill -0 " + pid + " 2>/dev/null") == 0 && std::chrono::steady_clock::now() < exit_deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const std::string out = read_text_file(dir / "run.json");
   EXPECT_EQ(code, 0) << out << read_text_file(dir / "run.err");
   ASSERT_TRUE(nlohmann::json::accept(out)) << out;
@@ -62,7 +71,12 @@ TEST(ExecuteRobotCli, StandingPlanOverTheEmulatorCompletesAndItsLogValidates) {
   EXPECT_EQ(t.metadata.kind, TrajectoryKind::Log);
   EXPECT_EQ(t.samples(), run["ticks"].get<int>());
   EXPECT_EQ(shell(kAakd + " validate " + log.string() + " --model " + test::kHumanoidUrdf + " > /dev/null"), 0);
-  fs::remove_all(dir);
+  // The robot stood: no collision point (knee, hand, head, torso) touched the ground while the host was in control.
+  const std::string emulator = read_text_file(dir / "emulator.log");
+  EXPECT_THAT(emulator, testing::HasSubstr("host engaged the motors, released them at"));
+  EXPECT_THAT(emulator, testing::Not(testing::HasSubstr("FALL"))) << emulator;
+  if (HasFailure()) std::cerr << "kept for inspection: " << dir << "\n";  // logs, plan, report
+  else fs::remove_all(dir);
 }
 
 }  // namespace

@@ -77,6 +77,9 @@ TEST(RobotEmulator, StandsStillForASecondAndTheLogValidates) {
   EXPECT_EQ(run.result.garbage_frames, 0u);
   EXPECT_TRUE(run.emulator.engaged);
   EXPECT_TRUE(run.emulator.released);
+  // Released by the first damping frames (kp = 0, τ_ff = 0 as decoded), not only by exit-motor-mode a second later:
+  // the emulator's fall criterion stops at the release.
+  EXPECT_NEAR(run.emulator.released_at_s, run.result.stop_time_s, 1e-9);
   EXPECT_EQ(run.emulator.motors_in_motor_mode, 0);  // every motor got exit-motor-mode
   expect_stood(run, robot_test::standing_pose());
   // The log reads back against the model, complete, one row per tick, phases in order.

@@ -24,11 +24,13 @@ using testing::HasSubstr;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-JointSafetyLimits test_limits() { return {-1.0, 2.0, 10.0, 30.0, 400.0, 8.0}; }
+/// Range [-1, 2] rad, 10 rad/s, torque 30 N·m, kp ≤ 400, kd ≤ 8, |τ_ff| ≤ 36 N·m (the protocol's range).
+JointSafetyLimits test_limits() { return {-1.0, 2.0, 10.0, 30.0, 400.0, 8.0, 36.0}; }
 
 TEST(Limits, ClampEveryFieldAndFlagIt) {
   JointCommand c{50, 3, -20, 500, 9};
-  const std::uint32_t flags = limit_command(c, test_limits());
+  // Measured at the clamped targets, so the PD term is zero and the torque is τ_ff's alone.
+  const std::uint32_t flags = limit_command(c, test_limits(), 2.0, -10.0);
   EXPECT_EQ(flags, kLimitPosition | kLimitVelocity | kLimitTorque | kLimitGain);
   EXPECT_EQ(c.q_des, 2.0);
   EXPECT_EQ(c.qd_des, -10.0);
@@ -36,13 +38,44 @@ TEST(Limits, ClampEveryFieldAndFlagIt) {
   EXPECT_EQ(c.kp, 400.0);
   EXPECT_EQ(c.kd, 8.0);
   JointCommand inside{1, 0.5, 1, 10, 1};
-  EXPECT_EQ(limit_command(inside, test_limits()), kLimitNone);
+  EXPECT_EQ(limit_command(inside, test_limits(), 0.5, 1.0), kLimitNone);
   EXPECT_EQ(inside.q_des, 0.5);
+}
+
+// The driver applies kp·(q_des − q) + kd·(q̇_des − q̇) + τ_ff: the bound is on that torque at the measured state.
+TEST(Limits, TheDriversPdTorqueAtTheMeasuredStateStaysWithinTheBound) {
+  const double q = 0.5, qd = -2.0;
+  JointCommand c{0, 1.0, 0, 100, 2};  // PD term 100 · 0.5 + 2 · 2 = 54 N·m
+  EXPECT_EQ(limit_command(c, test_limits(), q, qd), kLimitTorque);
+  EXPECT_DOUBLE_EQ(driver_torque(c, q, qd), 30.0);
+  EXPECT_DOUBLE_EQ(c.tau_ff, -24.0);
+  EXPECT_EQ(c.kp, 100.0);  // the gains stay: τ_ff alone brings it back
+  JointCommand down{0, 0.0, 0, 100, 2};  // −50 + 4 = −46 N·m
+  limit_command(down, test_limits(), q, qd);
+  EXPECT_DOUBLE_EQ(driver_torque(down, q, qd), -30.0);
+}
+
+// A controller that keeps its torque inside the bound with a τ_ff beyond it (cancelling a large PD term) is obeyed.
+TEST(Limits, AFeedForwardThatCancelsPartOfThePdTermIsKept) {
+  JointCommand c{-34, 1.0, 0, 120, 0};  // 120 · 0.5 − 34 = 26 N·m
+  EXPECT_EQ(limit_command(c, test_limits(), 0.5, 0.0), kLimitNone);
+  EXPECT_EQ(c.tau_ff, -34.0);
+  EXPECT_DOUBLE_EQ(driver_torque(c, 0.5, 0.0), 26.0);
+}
+
+// When even the largest τ_ff cannot cancel the excess, the gains are softened so that the torque is at the bound.
+TEST(Limits, GainsSoftenWhenTheFeedForwardCannotCancelTheExcess) {
+  JointCommand c{0, 1.5, 0, 400, 8};  // 400 · 1.5 + 8 · 5 = 640 N·m
+  EXPECT_EQ(limit_command(c, test_limits(), 0.0, -5.0), kLimitTorque | kLimitGain);
+  EXPECT_EQ(c.tau_ff, -36.0);
+  EXPECT_NEAR(driver_torque(c, 0.0, -5.0), 30.0, 1e-12);
+  EXPECT_NEAR(c.kp / c.kd, 400.0 / 8.0, 1e-12);  // both by the same factor: the same damping ratio
+  EXPECT_GT(c.kp, 0.0);
 }
 
 TEST(Limits, NonFiniteFieldsBecomeHarmless) {
   JointCommand c{kNaN, kNaN, kNaN, 100, kNaN};
-  EXPECT_TRUE(limit_command(c, test_limits()) & kLimitNonFinite);
+  EXPECT_TRUE(limit_command(c, test_limits(), 0.0, 0.0) & kLimitNonFinite);
   EXPECT_EQ(c.kp, 0.0);  // no target: no stiffness either
   EXPECT_EQ(c.tau_ff, 0.0);
   EXPECT_EQ(c.qd_des, 0.0);
