@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -34,6 +35,15 @@ int shell(const std::string& command) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+/// The process is alive: it exists and is not a zombie (the emulator's parent shell is gone, and nothing may reap it).
+bool alive(const std::string& pid) {
+  std::ifstream stat("/proc/" + pid + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const auto state = line.rfind(") ");  // the command name in parentheses may contain spaces
+  return state != std::string::npos && line.compare(state + 2, 1, "Z") != 0;
+}
+
 TEST(ExecuteRobotCli, StandingPlanOverTheEmulatorCompletesAndItsLogValidates) {
   const fs::path dir = fs::temp_directory_path() / ("aakd_execute_robot_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -54,10 +64,11 @@ TEST(ExecuteRobotCli, StandingPlanOverTheEmulatorCompletesAndItsLogValidates) {
                          " --json --report " + html.string() + " > " + (dir / "run.json").string() + " 2> " +
                          (dir / "run.err").string());
   // SIGTERM: the emulator stops and prints its summary; wait for it, the summary is checked below.
-  const std::string pid = read_text_file(emulator_pid);
+  std::string pid = read_text_file(emulator_pid);
+  pid.erase(pid.find_last_not_of(" \n") + 1);
   shell("kill " + pid + " 2>/dev/null");
   const auto exit_deadline = std::chrono::steady_clock::now() + kEmulatorExitWait;
-  while (shell("kill -0 " + pid + " 2>/dev/null") == 0 && std::chrono::steady_clock::now() < exit_deadline)
+  while (alive(pid) && std::chrono::steady_clock::now() < exit_deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const std::string out = read_text_file(dir / "run.json");
   EXPECT_EQ(code, 0) << out << read_text_file(dir / "run.err");
