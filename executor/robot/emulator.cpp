@@ -173,6 +173,15 @@ void MotorBoardEmulator::queue_sensor_frames(double now_s) {
     queue(config_.contacts.bus, contact_switch_frame(readings.foot_contact, config_.contacts.id), due);
 }
 
+JointCommand MotorBoardEmulator::driver_output(int j, const JointCommand& command) const {
+  const JointMotor& m = config_.motors[static_cast<std::size_t>(j)];
+  const double tau = driver_torque(command, sim_->q()[Model::q_index(j)], sim_->v()[Model::v_index(j)]);
+  const ValueRange limit = m.protocol.ranges.torque_Nm;  // motor side
+  JointCommand out;
+  out.tau_ff = joint_torque(m, std::clamp(motor_torque(m, tau), limit.min, limit.max));
+  return out;
+}
+
 void MotorBoardEmulator::advance_to(double t_s) {
   if (summary_.on_gantry) {  // held still: time passes, the sensors keep reporting the held state
     while (next_sensor_s_ <= t_s) {
@@ -189,7 +198,7 @@ void MotorBoardEmulator::advance_to(double t_s) {
       const Motor& m = motors_[j];
       // Out of motor mode, or past the CAN timeout, the driver applies no torque.
       const bool active = m.motor_mode && now - m.last_command_s <= options_.can_timeout_s;
-      sim_commands_[j] = active ? m.command : JointCommand{};
+      sim_commands_[j] = active ? driver_output(static_cast<int>(j), m.command) : JointCommand{};
     }
     sim_->step(sim_commands_);
     sensors_->record(*sim_);

@@ -104,6 +104,10 @@ class MotorBoardEmulator {
     JointCommand command;         ///< joint side, as decoded
     double last_command_s = -1e9;
   };
+  /// The torque motor j's driver applies now for `command` (joint side), as a pure torque for the simulator: its PD
+  /// law at the present state, capped like the firmware's current loop at I_MAX, i.e. at the protocol's torque range
+  /// (±I_MAX·KT·GR). The actuator's own envelope applies after it, in the simulator.
+  JointCommand driver_output(int j, const JointCommand& command) const;
   void queue(std::size_t bus, const CanFrame& frame, double due_s);
   CanFrame garbage_frame(std::size_t bus);
   void queue_sensor_frames(double now_s);

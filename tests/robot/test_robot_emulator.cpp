@@ -1,7 +1,7 @@
 // The backend and the motor-board emulator in lockstep over virtual buses, with the replay controller: the robot
 // stands still; with 2 % of the replies dropped it still does; a motor that stops answering mid-run is detected
 // within 3 ticks and the run ends in damping then motor-off with the log complete up to there; garbage frames are
-// counted and ignored.
+// counted and ignored; a driver caps its torque at its current limit.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -137,6 +137,25 @@ TEST(RobotEmulator, GarbageFramesAreCountedAndIgnored) {
   EXPECT_GT(run.emulator.garbage_sent, 50u);  // ~1 % of ~11000 replies
   EXPECT_EQ(run.result.garbage_frames, run.emulator.garbage_sent);  // every one seen, none taken for a reply
   expect_stood(run, robot_test::standing_pose());
+}
+
+// The firmware's current loop caps the PD law's torque at I_MAX, i.e. at the protocol's torque range: the emulated
+// driver hands the physics no more (a reply then never saturates its torque field either).
+TEST(RobotEmulator, ADriverCapsItsTorqueAtItsCurrentLimit) {
+  const RobotConfig config = robot_test::test_config();
+  EmulatorOptions eo;
+  eo.q0 = robot_test::standing_pose();
+  eo.gantry = false;
+  MotorBoardEmulator emulator(config, humanoid(), robot_test::humanoid_actuators(), eo);
+  const int j = humanoid().joint_index("right_shoulder_pitch");
+  const JointMotor& m = config.motors[static_cast<std::size_t>(j)];
+  emulator.on_frame(m.bus, make_special_frame(SpecialCommand::kEnterMotorMode, m.motor_id), 0);
+  JointCommand pull;  // 1 rad away at kp 100: the PD law asks 100 N·m of a driver flashed for ±36 N·m
+  pull.q_des = eo.q0[Model::q_index(j)] + 1.0;
+  pull.kp = 100;
+  emulator.on_frame(m.bus, encode_command(to_motor_command(m, pull), m.protocol.ranges, m.motor_id).frame, 0);
+  emulator.advance_to(0.001);
+  EXPECT_DOUBLE_EQ(emulator.simulator().report().tau_request[j], joint_torque(m, m.protocol.ranges.torque_Nm.max));
 }
 
 }  // namespace
