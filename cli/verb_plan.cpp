@@ -56,6 +56,8 @@ int run_plan(const PlanOptions& options) {
   };
   const PlanResult result = plan_motion(model, spec, actuators, progress);
   const bool ok = result.solve.succeeded();
+  const auto refinement = result.trajectory.metadata.notes.find("refinement");
+  if (!options.quiet && refinement != result.trajectory.metadata.notes.end()) std::cerr << refinement->second;
   if (ok) write_trajectory(result.trajectory, output);
   if (ok && !options.report.empty()) {
     ReportOptions report;
@@ -79,6 +81,9 @@ int run_plan(const PlanOptions& options) {
                           {"primal_infeasibility", result.solve.primal_infeasibility},
                           {"refinement_rounds", result.refinement_rounds},
                           {"torque_model_error_Nm", result.torque_model_error_Nm},
+                          {"base_residual_force_N", result.rounds.empty() ? 0.0 : result.rounds.back().base_force_N},
+                          {"base_residual_moment_Nm", result.rounds.empty() ? 0.0 : result.rounds.back().base_moment_Nm},
+                          {"refinement_failure", result.refinement_failure},
                           {"worst_constraint", {{"set", result.solve.worst.constraint_set},
                                                 {"row", result.solve.worst.row},
                                                 {"knot", result.solve.worst.knot},

@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 #include <sstream>
+#include <tuple>
 
 #include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
@@ -25,6 +26,9 @@ constexpr double kMaxTakeoffAngle_rad = 0.5;
 /// Damped least-squares iterations that keep the reference's stance feet on their footholds.
 constexpr int kStanceIkIterations = 30;
 constexpr double kStanceIkDamping = 1e-4;
+/// The proximal term's velocity weight as a share of its configuration weight ((rad/s)⁻² per rad⁻²: velocities
+/// step ~10× farther than angles between rounds).
+constexpr double kProximalVelocityShare = 0.01;
 /// Upper bound on one contact's normal force (N): several body weights, far above what the actuators allow.
 constexpr double kMaxNormalForce_N = 2000;
 /// Linearised joints of the paper's leg Jacobian approximation, by joint-name suffix.
@@ -436,8 +440,17 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   if (actuators) {
     nlp_.add_constraint(make_torque_model(ctx, legs_, torque_pairs_, torque_scale_, spec.actuator_inertia));
     nlp_.add_constraint(make_actuator_limits(ctx, torque_pairs_, envelopes, torque_scale_));
+    // Refinement rounds only: the first solve's point (the reference) is no place to linearise the whole body at.
+    if (correction != nullptr && spec.floating_base_dynamics) {
+      nlp_.add_constraint(
+          make_floating_base_dynamics(ctx, correction->base_band_moment_Nm, correction->base_band_force_N));
+    }
   }
   nlp_.add_cost(make_tracking_cost(ctx, spec.weights));
+  if (correction != nullptr && correction->proximal_q.size() > 0) {
+    nlp_.add_cost(make_proximal_cost(ctx, correction->proximal_q, correction->proximal_v, spec.solver.proximal_weight,
+                                     spec.solver.proximal_weight * kProximalVelocityShare));
+  }
   start_from(nlp_.initial_point());
 }
 
@@ -549,24 +562,37 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   // the model's error at the solution is within tolerance and the voltages have settled: the envelope the solver
   // respects is then the one the validator checks.
   constexpr double kVoltageSettled_V = 0.5;
+  constexpr double kBaseBandShrink = 0.5;  ///< each round's floating-base band: this share of the last residual
   Data<double> data(model);
-  const auto exact_torques = [&](const Trajectory& traj, int k) {
-    return VecXd(inverse_dynamics_with_contacts(model, data, traj.q.row(k).transpose(), traj.v.row(k).transpose(),
-                                                traj.vdot.row(k).transpose(), problem->knots().contacts,
-                                                traj.contact_f_W.row(k).transpose())
-                     .tail(model.n_joints));
+  // The exact inverse dynamics with the plan's contact forces (dim nv): base rows, then the joint torques.
+  const auto exact_dynamics = [&](const Trajectory& traj, int k) {
+    return inverse_dynamics_with_contacts(model, data, traj.q.row(k).transpose(), traj.v.row(k).transpose(),
+                                          traj.vdot.row(k).transpose(), problem->knots().contacts,
+                                          traj.contact_f_W.row(k).transpose());
   };
-  // Where the model misses most: (error, knot, joint).
+  // Where the model misses most: (error, knot, joint), and the largest base wrench the contact forces leave
+  // unexplained (the exact inverse dynamics' base rows).
   struct ModelGap {
     double error_Nm = 0;
     int knot = -1, joint = -1;
+    double base_force_N = 0, base_moment_Nm = 0;
+    bool within(const PlannerSolverOptions& so, bool base_rows) const {
+      return error_Nm <= so.torque_model_tolerance_Nm &&
+             (!base_rows || (base_force_N <= so.base_force_tolerance_N && base_moment_Nm <= so.base_moment_tolerance_Nm));
+    }
   };
   const auto model_gap = [&](const Trajectory& traj) {
     ModelGap worst;
     for (int k = 0; k < traj.samples(); ++k) {
+      const VecXd exact = exact_dynamics(traj, k);
       int j = 0;
-      const double e = (exact_torques(traj, k) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff(&j);
-      if (e > worst.error_Nm) worst = {e, k, j};
+      const double e = (exact.tail(model.n_joints) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff(&j);
+      if (e > worst.error_Nm) std::tie(worst.error_Nm, worst.knot, worst.joint) = std::tuple{e, k, j};
+      // Where the floating-base rows hold (make_floating_base_dynamics): stance knots after the first.
+      const auto& stance = problem->knots().stance[static_cast<std::size_t>(k)];
+      if (k == 0 || std::none_of(stance.begin(), stance.end(), [](char c) { return c != 0; })) continue;
+      worst.base_moment_Nm = std::max(worst.base_moment_Nm, exact.head<3>().norm());
+      worst.base_force_N = std::max(worst.base_force_N, exact.segment<3>(3).norm());
     }
     return worst;
   };
@@ -580,6 +606,8 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     r.model_error_Nm = gap.error_Nm;
     r.worst_knot = gap.knot;
     r.worst_joint = gap.joint;
+    r.base_force_N = gap.base_force_N;
+    r.base_moment_Nm = gap.base_moment_Nm;
     r.min_bus_voltage_V = *std::min_element(volts.begin(), volts.end());
     r.iterations = iterations;
     r.wall_time_s = wall_s;
@@ -596,10 +624,9 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     const Trajectory traj = problem->to_trajectory(result.solve.x, metadata);
     TorqueModelCorrection next_correction;
     next_correction.bus_voltage_V = volts;
-    double worst_gap = 0, worst_drop = 0;
+    double worst_drop = 0;
     for (int k = 0; k < traj.samples(); ++k) {
-      const VecXd exact = exact_torques(traj, k);
-      worst_gap = std::max(worst_gap, (exact - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff());
+      const VecXd exact = exact_dynamics(traj, k).tail(model.n_joints);
       next_correction.linearisation.q.push_back(traj.q.row(k).transpose());
       next_correction.linearisation.v.push_back(traj.v.row(k).transpose());
       const VecXd qd = traj.v.row(k).tail(model.n_joints).transpose();
@@ -612,7 +639,18 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       worst_drop = std::max(worst_drop, v_k - drawn);
       v_k = std::min(v_k, drawn);
     }
-    if (worst_gap <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
+    const ModelGap gap = model_gap(traj);
+    if (gap.within(spec.solver, spec.floating_base_dynamics) && worst_drop <= kVoltageSettled_V) break;
+    // The floating-base rows tighten round by round (a homotopy): from the residual the last solution left, at once
+    // to half the tolerance made the first round's problem locally infeasible (Ipopt's restoration stalled).
+    next_correction.base_band_moment_Nm =
+        std::max(spec.solver.base_moment_tolerance_Nm / 2, kBaseBandShrink * gap.base_moment_Nm);
+    if (spec.floating_base_dynamics && spec.solver.proximal_weight > 0) {
+      const VariableValues last = problem->nlp().view(result.solve.x.data());
+      next_correction.proximal_q = last[problem->ids().q];
+      next_correction.proximal_v = last[problem->ids().v];
+    }
+    next_correction.base_band_force_N = std::max(spec.solver.base_force_tolerance_N / 2, kBaseBandShrink * gap.base_force_N);
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
     next_problem->start_from(result.solve.x);
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
@@ -630,6 +668,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     ++result.refinement_rounds;
     if (!next.succeeded()) {
       // Keep the last plan that solved; its torque-model error is reported (and validate shows its violations).
+      result.refinement_failure = "round " + std::to_string(round + 1) + ": " + next.summary();
       result.solve.iterations = next.iterations;
       result.solve.wall_time_s = next.wall_time_s;
       break;
@@ -664,9 +703,11 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     if (r.worst_joint >= 0) {
       log << " (" << model.joint_names[static_cast<std::size_t>(r.worst_joint)] << ", knot " << r.worst_knot << ")";
     }
+    log << ", base residual " << r.base_force_N << " N, " << r.base_moment_Nm << " N·m";
     log << ", max joint step " << r.max_joint_step_rad << " rad, lowest envelope " << r.min_bus_voltage_V << " V, "
         << r.iterations << " iterations, " << r.wall_time_s << " s\n";
   }
+  if (!result.refinement_failure.empty()) log << result.refinement_failure << " (the plan is the last round's)\n";
   if (!result.rounds.empty()) result.trajectory.metadata.notes["refinement"] = log.str();
   return result;
 }

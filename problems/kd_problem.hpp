@@ -83,6 +83,11 @@ struct TorqueLinearisation {
 struct TorqueModelCorrection {
   TorqueLinearisation linearisation;
   std::vector<double> bus_voltage_V;  ///< bus voltage of each knot's envelope
+  /// With spec.floating_base_dynamics: how far the floating-base rows may stray from zero (moment N·m, force N).
+  double base_band_moment_Nm = 0;
+  double base_band_force_N = 0;
+  /// The last solution's chart coordinates and velocities (dim K nv each), the centre of the proximal term; empty: none.
+  VecXd proximal_q, proximal_v;
 };
 
 /// The assembled NLP with handles to its variable sets.
@@ -133,6 +138,8 @@ struct RefinementRound {
   double model_error_Nm = 0;     ///< max over knots and joints of |exact inverse dynamics − the model's τ|
   int worst_knot = -1;           ///< where that maximum sits
   int worst_joint = -1;          ///< model joint index
+  double base_force_N = 0;       ///< max over stance knots k > 0 of |the exact base force the forces leave unexplained|
+  double base_moment_Nm = 0;     ///< and of the moment (about the base origin)
   double max_joint_step_rad = 0; ///< max |Δq| of a joint angle from the previous solution (0 for the first solve)
   double min_bus_voltage_V = 0;  ///< lowest envelope voltage this solve used
   int iterations = 0;            ///< Ipopt iterations of this solve
@@ -145,6 +152,7 @@ struct PlanResult {
   int refinement_rounds = 0;         ///< AAKD re-solves with a corrected torque model (spec.solver.torque_refinements)
   double torque_model_error_Nm = 0;  ///< max over knots and joints of |exact inverse dynamics − the plan's tau|
   std::vector<RefinementRound> rounds;  ///< AAKD: the first solve, then one entry per refinement round that solved
+  std::string refinement_failure;       ///< the summary of a refinement round that did not solve ("" if none)
 };
 
 /// Solves the spec's planning problem. `progress` is called once per Ipopt iteration.

@@ -241,6 +241,94 @@ TEST(Formulation, TorqueVariablesStartAtTheTorqueModel) {
   EXPECT_GT((start.tail(problem.ids().tau.size) - x.tail(problem.ids().tau.size)).cwiseAbs().maxCoeff(), 1e-3);
 }
 
+/// A refinement round's problem: the torque model and the floating-base rows linearised at the trajectory of x.
+KdProblem refinement_problem(const Model& model, const MotionSpec& spec, const JointActuatorModel& actuators,
+                             double volts, const Trajectory& at) {
+  TorqueModelCorrection correction;
+  for (int k = 0; k < at.samples(); ++k) {
+    correction.linearisation.q.push_back(at.q.row(k).transpose());
+    correction.linearisation.v.push_back(at.v.row(k).transpose());
+    correction.bus_voltage_V.push_back(volts);
+  }
+  return KdProblem(model, spec, &actuators, volts, &correction);
+}
+
+const ConstraintSet* find_constraint(const Problem& nlp, const std::string& name) {
+  for (const auto& c : nlp.constraints()) {
+    if (c->name() == name) return c.get();
+  }
+  return nullptr;
+}
+
+TEST(Formulation, FloatingBaseRowsMatchFiniteDifferences) {
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  MotionSpec spec = short_spec("aakd");
+  spec.floating_base_dynamics = true;
+  const double volts = set.battery.open_circuit_voltage_V;
+  KdProblem first(model, spec, &actuators, volts);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 0.05);
+  VecXd x = first.nlp().initial_point();
+  for (int i = 0; i < x.size(); ++i) x[i] += noise(rng);
+  const KdProblem round = refinement_problem(model, spec, actuators, volts,
+                                             first.to_trajectory(x, metadata_for(model, TrajectoryKind::Plan)));
+  EXPECT_EQ(find_constraint(first.nlp(), "floating_base_dynamics"), nullptr);  // the first solve is the paper's
+  ASSERT_NE(find_constraint(round.nlp(), "floating_base_dynamics"), nullptr);
+  bool checked = false;
+  for (const DerivativeReport& r : check_derivatives(round.nlp(), x)) {
+    EXPECT_TRUE(r.passed()) << r.summary();
+    checked = checked || r.term.find("floating_base_dynamics") != std::string::npos;
+  }
+  EXPECT_TRUE(checked);
+}
+
+TEST(Formulation, FloatingBaseRowsAreTheExactBaseDynamicsAtTheirLinearisationPoint) {
+  // Linearised at x's own trajectory, the rows are the exact inverse dynamics' base rows there (world axes, force
+  // over m), computed here by the dynamics library: at a converged refinement the plan's base wrench balances.
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators(set);
+  MotionSpec spec = short_spec("aakd");
+  spec.floating_base_dynamics = true;
+  const double volts = set.battery.open_circuit_voltage_V;
+  KdProblem first(model, spec, &actuators, volts);
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0, 0.1);
+  VecXd x = first.nlp().initial_point();
+  for (int i = 0; i < x.size(); ++i) x[i] += noise(rng);
+  const Trajectory t = first.to_trajectory(x, metadata_for(model, TrajectoryKind::Plan));
+  const KdProblem round = refinement_problem(model, spec, actuators, volts, t);
+  const ConstraintSet* rows = find_constraint(round.nlp(), "floating_base_dynamics");
+  ASSERT_NE(rows, nullptr);
+  VecXd g(rows->num_rows());
+  rows->values(round.nlp().view(x.data()), g);
+  Data<double> data(model);
+  double largest = 0;
+  int row = 0;
+  for (int k = 1; k < t.samples(); ++k) {
+    if (std::count(round.knots().stance[k].begin(), round.knots().stance[k].end(), 1) == 0) continue;  // flight
+    VecXd forces = t.contact_f_W.row(k).transpose();
+    for (std::size_t i = 0; i < round.knots().contacts.size(); ++i) {
+      if (!round.knots().stance[k][i]) forces.segment<3>(3 * static_cast<long>(i)).setZero();  // bounded to 0
+    }
+    const VecXd exact = inverse_dynamics_with_contacts(model, data, t.q.row(k).transpose(), t.v.row(k).transpose(),
+                                                       t.vdot.row(k).transpose(), round.knots().contacts, forces);
+    const Mat3d R = base_rotation<double>(VecXd(t.q.row(k).transpose()));
+    const Vec3d moment_W = R * exact.head<3>(), force_W = R * exact.segment<3>(3);
+    largest = std::max(largest, force_W.norm());
+    // Round-off of sums of O(1e3) N terms.
+    ASSERT_LE(row + 6, g.size());
+    EXPECT_EQ(rows->knot_of_row(row), k);
+    EXPECT_LT((g.segment<3>(row) - moment_W).cwiseAbs().maxCoeff(), 1e-9) << "knot " << k;
+    EXPECT_LT((g.segment<3>(row + 3) - force_W / model.total_mass()).cwiseAbs().maxCoeff(), 1e-9) << "knot " << k;
+    row += 6;
+  }
+  EXPECT_EQ(row, g.size());  // every stance knot after the first, and nothing else
+  EXPECT_GT(largest, 1.0);  // a random point leaves a residual: the comparison is not of zeros
+}
+
 TEST(MotionSpecFile, ShippedMotionsLoad) {
   for (const char* name : {"frontflip", "backflip", "spin180", "forward_jump", "lateral_jump"}) {
     const MotionSpec spec = load_motion_spec(kMotions / (std::string(name) + ".yaml"));
