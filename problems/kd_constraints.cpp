@@ -985,83 +985,6 @@ class TorqueModel final : public ConstraintSet {
   mutable std::vector<Branch> branches_;   // the Hessian, branch by branch
 };
 
-/// AAKD refinement: the floating-base rows of the full dynamics, [M(q̄) v̇ + h(q̄, v̄) − Σ_i J_i(q̄)ᵀ f_i]_base, at
-/// every stance knot k > 0, with v̇ = (v_k − v_{k−1})/dt as the plan records it and M, h, J at the knot's
-/// linearisation point (the last solution), in world axes: the moment about the base origin (N·m), the force divided
-/// by m (m/s², as in CentroidalDynamics), each within ± its band. The centroidal rows are the same physics in the
-/// continuous limit, but their backward-Euler scheme lets the last push-off knot gain momentum that no acceleration
-/// of the body's joints produces (a front flip's gained 5 of its 11.5 N·m·s with a 420 N base-force residual): these
-/// rows tie the contact forces to the accelerations the whole body makes. Not at flight knots, where the centroidal
-/// rows are exact (the momentum is conserved) and the base rows' residual is the body-frame backward difference's
-/// error at flip rates (~100 N), not physics; not at knot 0, whose forces no dynamics read. Linear in v and f.
-class FloatingBaseDynamics final : public ConstraintSet {
- public:
-  /// One knot's rows: vdot_map (v_k − v_{k−1}) + bias − force_map f_k.
-  struct KnotMaps {
-    int knot = 0;
-    Mat6X<double> vdot_map;   ///< W M_base(q̄) / dt, 6 × nv
-    Vec6d bias;               ///< W h_base(q̄, v̄)
-    Mat6X<double> force_map;  ///< W [J_i(q̄)ᵀ]_base, 6 × 3 n_c (zero columns for contacts not in stance)
-  };
-
-  /// band: |row| ≤ band (moment rows N·m, force rows m/s²).
-  FloatingBaseDynamics(const KdContext& ctx, std::vector<KnotMaps> maps, const Vec6d& band)
-      : ConstraintSet("floating_base_dynamics", 6 * static_cast<int>(maps.size())),
-        ctx_(ctx),
-        maps_(std::move(maps)),
-        band_(band) {
-    const int n_v = nv(ctx);
-    SparseBlock& v = declare_jacobian(ctx.vars.v);
-    SparseBlock& f = declare_jacobian(ctx.vars.contact_f);
-    for (std::size_t r = 0; r < maps_.size(); ++r) {
-      const int k = maps_[r].knot, row0 = 6 * static_cast<int>(r);
-      v.declare_dense(row0, n_v * k, 6, n_v);
-      v.declare_dense(row0, n_v * (k - 1), 6, n_v);
-      for (int i = 0; i < ctx.n_contacts(); ++i) {
-        if (ctx.plan->stance[k][i]) f.declare_dense(row0, nc3(ctx) * k + 3 * i, 6, 3);
-      }
-    }
-    provide_zero_hessian();
-  }
-  int knot_of_row(int row) const override { return maps_[static_cast<std::size_t>(row / 6)].knot; }
-
-  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
-    for (std::size_t r = 0; r < maps_.size(); ++r) {
-      lower.segment<6>(6 * static_cast<long>(r)) = -band_;
-      upper.segment<6>(6 * static_cast<long>(r)) = band_;
-    }
-  }
-  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
-    const int n_v = nv(ctx_);
-    for (std::size_t r = 0; r < maps_.size(); ++r) {
-      const KnotMaps& m = maps_[r];
-      const int k = m.knot;
-      g.segment<6>(6 * static_cast<long>(r)) =
-          m.vdot_map * (x[ctx_.vars.v].segment(n_v * k, n_v) - x[ctx_.vars.v].segment(n_v * (k - 1), n_v)) + m.bias -
-          m.force_map * x[ctx_.vars.contact_f].segment(nc3(ctx_) * k, nc3(ctx_));
-    }
-  }
-  void jacobian(const VariableValues&, BlockSet& J) const override {
-    const int n_v = nv(ctx_);
-    SparseBlock& v = J(ctx_.vars.v);
-    SparseBlock& f = J(ctx_.vars.contact_f);
-    for (std::size_t r = 0; r < maps_.size(); ++r) {
-      const KnotMaps& m = maps_[r];
-      const int k = m.knot, row0 = 6 * static_cast<int>(r);
-      v.set_block(row0, n_v * k, m.vdot_map);
-      v.set_block(row0, n_v * (k - 1), MatXd(-m.vdot_map));
-      for (int i = 0; i < ctx_.n_contacts(); ++i) {
-        if (ctx_.plan->stance[k][i]) f.set_block(row0, nc3(ctx_) * k + 3 * i, MatXd(-m.force_map.middleCols<3>(3 * i)));
-      }
-    }
-  }
-
- private:
-  KdContext ctx_;
-  std::vector<KnotMaps> maps_;
-  Vec6d band_;
-};
-
 /// AAKD: each joint's torque inside its linear torque-speed envelope, a τ + b q̇ ≤ c, on the torque variables
 /// (τ = s_j τ̃, TorqueModel) and divided by s_j: a τ̃_p + (b / s_j) q̇ ≤ c / s_j. Linear, two nonzeros a row; an
 /// envelope row without speed term (b = 0) is a bound on τ̃ (torque_variable_bounds) instead.
@@ -1113,8 +1036,8 @@ class ActuatorLimits final : public ConstraintSet {
 /// Σ_k ‖X_k − X_ref,k‖²_Q with a diagonal Q per variable group.
 class TrackingCost final : public Cost {
  public:
-  TrackingCost(std::string name, std::vector<std::tuple<VariableId, VecXd, VecXd>> groups)
-      : Cost(std::move(name)), groups_(std::move(groups)) {
+  explicit TrackingCost(std::vector<std::tuple<VariableId, VecXd, VecXd>> groups)
+      : Cost("reference_tracking"), groups_(std::move(groups)) {
     for (auto& [id, ref, w] : groups_) {
       declare_gradient(id);
       declare_hessian(id, id).declare_diagonal(0, 0, id.size);
@@ -1251,42 +1174,6 @@ std::unique_ptr<ConstraintSet> make_torque_model(const KdContext& ctx, const std
   return std::make_unique<TorqueModel>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
 }
 
-std::unique_ptr<ConstraintSet> make_floating_base_dynamics(const KdContext& ctx, double moment_band_Nm,
-                                                          double force_band_N) {
-  const Model& model = *ctx.model;
-  const KnotPlan& plan = *ctx.plan;
-  const TorqueLinearisation& at = *ctx.linearisation;
-  const double mass = model.total_mass();
-  Data<double> data(model);
-  Mat3X<double> J(3, model.nv);
-  std::vector<FloatingBaseDynamics::KnotMaps> maps;
-  for (int k = 1; k < plan.num_knots; ++k) {
-    if (std::none_of(plan.stance[k].begin(), plan.stance[k].end(), [](char c) { return c != 0; })) continue;
-    const VecXd& q = at.q[static_cast<std::size_t>(k)];
-    // World axes: the base rows are in base coordinates, [moment; force].
-    const Mat3d R = base_rotation<double>(q);
-    Mat6d W = Mat6d::Zero();
-    W.topLeftCorner<3, 3>() = R;
-    W.bottomRightCorner<3, 3>() = R / mass;
-    FloatingBaseDynamics::KnotMaps m;
-    m.knot = k;
-    m.vdot_map = W * crba(model, data, q).topRows<6>() / plan.dt;
-    m.bias = W * nonlinear_effects(model, data, q, at.v[static_cast<std::size_t>(k)]).head<6>();
-    m.force_map = Mat6X<double>::Zero(6, 3 * ctx.n_contacts());
-    forward_kinematics(model, data, q);
-    for (int i = 0; i < ctx.n_contacts(); ++i) {
-      if (!plan.stance[k][i]) continue;  // its force is bounded to zero
-      const ContactPoint& c = model.contacts[plan.contacts[static_cast<std::size_t>(i)]];
-      point_jacobian(model, data, c.body, c.p_B, J);
-      m.force_map.middleCols<3>(3 * i) = W * J.leftCols<6>().transpose();
-    }
-    maps.push_back(std::move(m));
-  }
-  Vec6d band;
-  band << Vec3d::Constant(moment_band_Nm), Vec3d::Constant(force_band_N / mass);
-  return std::make_unique<FloatingBaseDynamics>(ctx, std::move(maps), band);
-}
-
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<TorquePair>& pairs,
                                                      const std::vector<std::vector<LinearEnvelope>>& envelopes,
                                                      const VecXd& torque_scale) {
@@ -1350,15 +1237,7 @@ std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWei
   }
   groups.emplace_back(ctx.vars.contact_p, c_ref, VecXd::Constant(3 * nc * K, w.contact_position));
   groups.emplace_back(ctx.vars.contact_f, f_ref, VecXd::Constant(3 * nc * K, w.contact_force));
-  return std::make_unique<TrackingCost>("reference_tracking", std::move(groups));
-}
-
-std::unique_ptr<Cost> make_proximal_cost(const KdContext& ctx, const VecXd& x_q, const VecXd& v, double weight_q,
-                                         double weight_v) {
-  std::vector<std::tuple<VariableId, VecXd, VecXd>> groups;
-  groups.emplace_back(ctx.vars.q, x_q, VecXd::Constant(x_q.size(), weight_q));
-  groups.emplace_back(ctx.vars.v, v, VecXd::Constant(v.size(), weight_v));
-  return std::make_unique<TrackingCost>("proximal", std::move(groups));
+  return std::make_unique<TrackingCost>(std::move(groups));
 }
 
 }  // namespace aakd

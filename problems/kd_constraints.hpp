@@ -64,12 +64,6 @@ std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, c
 std::unique_ptr<ConstraintSet> make_torque_model(const KdContext& ctx, const std::vector<LegChain>& legs,
                                                  const std::vector<TorquePair>& pairs, const VecXd& torque_scale,
                                                  bool with_inertia);
-/// AAKD refinement: the floating-base rows of the full dynamics at stance knots k > 0, linearised at ctx.linearisation
-/// (M(q̄) v̇ + h(q̄, v̄) = Σ J_i(q̄)ᵀ f_i on the base rows, world axes): the whole body's accelerations make the
-/// contact forces' wrench, not only the centroidal scheme's. Each row within ± its band (the moment's about the base
-/// origin in N·m, the force's in N): what the linearisation may leave unexplained.
-std::unique_ptr<ConstraintSet> make_floating_base_dynamics(const KdContext& ctx, double moment_band_Nm,
-                                                          double force_band_N);
 /// AAKD: the envelope rows with a speed term on the torque variables. `envelopes[k][j]`: joint j's linear envelope
 /// at knot k.
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<TorquePair>& pairs,
@@ -80,11 +74,6 @@ void torque_variable_bounds(const std::vector<TorquePair>& pairs,
                             const std::vector<std::vector<LinearEnvelope>>& envelopes, const VecXd& torque_scale,
                             VariableSet& tau);
 std::unique_ptr<Cost> make_tracking_cost(const KdContext& ctx, const TrackingWeights& weights);
-/// A refinement round's proximal term Σ w_q ‖x_q − x̄_q‖² + w_v ‖v − v̄‖² about the last solution (chart coordinates,
-/// stacked per knot): it keeps each round near the point its linearisations were taken at, and vanishes at the
-/// refinement's fixed point, whose optimum it therefore leaves unchanged.
-std::unique_ptr<Cost> make_proximal_cost(const KdContext& ctx, const VecXd& x_q, const VecXd& v, double weight_q,
-                                         double weight_v);
 
 /// The linearised leg torques (dim n; zero off the legs) at knot k, templated for autodiff.
 /// forces: dim 3 n_c (world); the linearised joints are expanded about ctx.linearisation.

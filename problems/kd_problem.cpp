@@ -26,9 +26,6 @@ constexpr double kMaxTakeoffAngle_rad = 0.5;
 /// Damped least-squares iterations that keep the reference's stance feet on their footholds.
 constexpr int kStanceIkIterations = 30;
 constexpr double kStanceIkDamping = 1e-4;
-/// The proximal term's velocity weight as a share of its configuration weight ((rad/s)⁻² per rad⁻²: velocities
-/// step ~10× farther than angles between rounds).
-constexpr double kProximalVelocityShare = 0.01;
 /// Upper bound on one contact's normal force (N): several body weights, far above what the actuators allow.
 constexpr double kMaxNormalForce_N = 2000;
 /// Linearised joints of the paper's leg Jacobian approximation, by joint-name suffix.
@@ -440,17 +437,8 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   if (actuators) {
     nlp_.add_constraint(make_torque_model(ctx, legs_, torque_pairs_, torque_scale_, spec.actuator_inertia));
     nlp_.add_constraint(make_actuator_limits(ctx, torque_pairs_, envelopes, torque_scale_));
-    // Refinement rounds only: the first solve's point (the reference) is no place to linearise the whole body at.
-    if (correction != nullptr && spec.floating_base_dynamics) {
-      nlp_.add_constraint(
-          make_floating_base_dynamics(ctx, correction->base_band_moment_Nm, correction->base_band_force_N));
-    }
   }
   nlp_.add_cost(make_tracking_cost(ctx, spec.weights));
-  if (correction != nullptr && correction->proximal_q.size() > 0) {
-    nlp_.add_cost(make_proximal_cost(ctx, correction->proximal_q, correction->proximal_v, spec.solver.proximal_weight,
-                                     spec.solver.proximal_weight * kProximalVelocityShare));
-  }
   start_from(nlp_.initial_point());
 }
 
@@ -562,7 +550,6 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   // the model's error at the solution is within tolerance and the voltages have settled: the envelope the solver
   // respects is then the one the validator checks.
   constexpr double kVoltageSettled_V = 0.5;
-  constexpr double kBaseBandShrink = 0.5;  ///< each round's floating-base band: this share of the last residual
   Data<double> data(model);
   // The exact inverse dynamics with the plan's contact forces (dim nv): base rows, then the joint torques.
   const auto exact_dynamics = [&](const Trajectory& traj, int k) {
@@ -576,10 +563,6 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     double error_Nm = 0;
     int knot = -1, joint = -1;
     double base_force_N = 0, base_moment_Nm = 0;
-    bool within(const PlannerSolverOptions& so, bool base_rows) const {
-      return error_Nm <= so.torque_model_tolerance_Nm &&
-             (!base_rows || (base_force_N <= so.base_force_tolerance_N && base_moment_Nm <= so.base_moment_tolerance_Nm));
-    }
   };
   const auto model_gap = [&](const Trajectory& traj) {
     ModelGap worst;
@@ -588,7 +571,8 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       int j = 0;
       const double e = (exact.tail(model.n_joints) - traj.tau.row(k).transpose()).cwiseAbs().maxCoeff(&j);
       if (e > worst.error_Nm) std::tie(worst.error_Nm, worst.knot, worst.joint) = std::tuple{e, k, j};
-      // Where the floating-base rows hold (make_floating_base_dynamics): stance knots after the first.
+      // Stance knots after the first: flight knots conserve the momentum exactly in the centroidal rows, and their
+      // base residual is the body-frame backward difference's error at flip rates; knot 0's forces no dynamics read.
       const auto& stance = problem->knots().stance[static_cast<std::size_t>(k)];
       if (k == 0 || std::none_of(stance.begin(), stance.end(), [](char c) { return c != 0; })) continue;
       worst.base_moment_Nm = std::max(worst.base_moment_Nm, exact.head<3>().norm());
@@ -639,18 +623,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       worst_drop = std::max(worst_drop, v_k - drawn);
       v_k = std::min(v_k, drawn);
     }
-    const ModelGap gap = model_gap(traj);
-    if (gap.within(spec.solver, spec.floating_base_dynamics) && worst_drop <= kVoltageSettled_V) break;
-    // The floating-base rows tighten round by round (a homotopy): from the residual the last solution left, at once
-    // to half the tolerance made the first round's problem locally infeasible (Ipopt's restoration stalled).
-    next_correction.base_band_moment_Nm =
-        std::max(spec.solver.base_moment_tolerance_Nm / 2, kBaseBandShrink * gap.base_moment_Nm);
-    if (spec.floating_base_dynamics && spec.solver.proximal_weight > 0) {
-      const VariableValues last = problem->nlp().view(result.solve.x.data());
-      next_correction.proximal_q = last[problem->ids().q];
-      next_correction.proximal_v = last[problem->ids().v];
-    }
-    next_correction.base_band_force_N = std::max(spec.solver.base_force_tolerance_N / 2, kBaseBandShrink * gap.base_force_N);
+    if (model_gap(traj).error_Nm <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
     next_problem->start_from(result.solve.x);
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last

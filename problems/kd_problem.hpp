@@ -83,11 +83,6 @@ struct TorqueLinearisation {
 struct TorqueModelCorrection {
   TorqueLinearisation linearisation;
   std::vector<double> bus_voltage_V;  ///< bus voltage of each knot's envelope
-  /// With spec.floating_base_dynamics: how far the floating-base rows may stray from zero (moment N·m, force N).
-  double base_band_moment_Nm = 0;
-  double base_band_force_N = 0;
-  /// The last solution's chart coordinates and velocities (dim K nv each), the centre of the proximal term; empty: none.
-  VecXd proximal_q, proximal_v;
 };
 
 /// The assembled NLP with handles to its variable sets.

@@ -74,7 +74,6 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   else if (planner == "aakd") spec.planner = PlannerKind::AAKD;
   else throw InputError(root.where("planner") + "expected 'kd' or 'aakd', got '" + planner + "'");
   spec.actuator_inertia = root.get("actuator_inertia", spec.actuator_inertia);
-  spec.floating_base_dynamics = root.get("floating_base_dynamics", spec.floating_base_dynamics);
   spec.knot_dt_s = positive(root, "knot_dt_s", spec.knot_dt_s);
   if (spec.knot_dt_s < kMinKnotDt_s || spec.knot_dt_s > kMaxKnotDt_s) {
     throw InputError(root.where("knot_dt_s") + "expected a knot spacing in [0.005, 0.1] s");
@@ -183,10 +182,6 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
       throw InputError(s.where("torque_refinements") + "expected an integer >= 0 (0: off)");
     }
     so.torque_model_tolerance_Nm = positive(s, "torque_model_tolerance_Nm", so.torque_model_tolerance_Nm);
-    so.base_force_tolerance_N = positive(s, "base_force_tolerance_N", so.base_force_tolerance_N);
-    so.base_moment_tolerance_Nm = positive(s, "base_moment_tolerance_Nm", so.base_moment_tolerance_Nm);
-    so.proximal_weight = s.get("proximal_weight", so.proximal_weight);
-    if (so.proximal_weight < 0) throw InputError(s.where("proximal_weight") + "expected a weight >= 0 (0: none)");
     so.limited_memory_history = s.get("limited_memory_history", so.limited_memory_history);
     if (so.limited_memory_history <= 0) {
       throw InputError(s.where("limited_memory_history") + "expected a positive integer");

@@ -52,13 +52,6 @@ struct PlannerSolverOptions {
   /// last solution, until that gap is below torque_model_tolerance_Nm on every joint and knot.
   int torque_refinements = 8;
   double torque_model_tolerance_Nm = 1.0;
-  /// With floating_base_dynamics: the refinement also runs until the exact inverse dynamics' base rows (what the
-  /// contact forces leave unexplained) are within these at every knot.
-  double base_force_tolerance_N = 10.0;
-  double base_moment_tolerance_Nm = 2.0;
-  /// With floating_base_dynamics: the weight (1/rad² on the configuration, a hundredth of it on the velocities) of each
-  /// refinement round's proximal term about the last solution; 0: none.
-  double proximal_weight = 100.0;
 };
 
 struct MotionSpec {
@@ -71,9 +64,6 @@ struct MotionSpec {
   /// the paper's −SᵀJᵀf at stance knots, uses the exact M(q) v̇ + h(q, v) at flight knots, and bounds every joint at
   /// every knot (docs/motion-spec.md); false is the paper's formulation.
   bool actuator_inertia = true;
-  /// AAKD refinement: each re-solve also holds the floating-base rows of the full dynamics, linearised at the last
-  /// solution (make_floating_base_dynamics), until their exact residual is within the solver's base tolerances.
-  bool floating_base_dynamics = false;
   double knot_dt_s = 0.025;                ///< knot spacing (s)
   std::vector<PhaseSpec> phases;
 
