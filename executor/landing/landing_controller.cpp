@@ -283,7 +283,10 @@ void LandingController::solve_mpc(double t) {
   if (in_support > 0) support_height_m_ = height_sum / in_support;
   if (phases_.touchdown_now()) {
     events_.touchdown_com_W = in.x0.segment<3>(3);
-    const Vec3d landing_rpy(target_.roll_rad, target_.pitch_rad, in.x0[2]);
+    // The yaw where the touchdown's yaw rate comes to rest, not where it was: stopping at the touchdown yaw turned
+    // the spin back (ω_z −1 rad/s, 0.3–0.4 rad) once its yaw had stopped, on feet whose friction it had used up.
+    const double rest_yaw = in.x0[2] + settings_.reference_yaw_lead_s * in.x0[8];
+    const Vec3d landing_rpy(target_.roll_rad, target_.pitch_rad, rest_yaw);
     events_.reference = landing_reference(in.contact_p_W, in.x0[5], landing_rpy, settings_.mpc);
   }
   in.reference = events_.reference;

@@ -67,6 +67,11 @@ struct LandingControllerSettings {
   /// N·m·s/rad. Not more: the flight gains are still on when a foot strikes (touchdown is debounced), and the
   /// toe strike spins the ankle at ~19 rad/s (forward jump): at 4 the damping alone asked 139 % of the ankle's torque.
   double flight_kd = 2;
+  /// The MPC's reference yaw leads the yaw at touchdown by ω_z × this (s): where the yaw rate comes to rest, about
+  /// half the 0.12 s the landing takes to stop the spin's 6.5 rad/s (at a constant deceleration the yaw travels
+  /// ½ ω_z T). Campaign on the spin (50 trials, seeds 0–49 · 100–149): 0 / 0.03 / 0.06 / 0.1 s gave 84 · 86 /
+  /// 90 · 94 / 94 · 92 / 96 · 90 % (the last three with a 0.42 friction pyramid: 90 · 94, 92 · 94, 92 · 96 %).
+  double reference_yaw_lead_s = 0.06;
   FootPlacementSettings placement;
   /// The legs blend from the plan's flight to the foot placement starting this long before the plan's end, over
   /// placement_ramp_s (s); without a plan (or after its end) they are placed all along. The plan's last leg motion
@@ -82,7 +87,8 @@ struct LandingControllerSettings {
 };
 
 /// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
-/// taken as measured at touchdown: the controller does not try to turn after landing).
+/// where the yaw rate at touchdown comes to rest, reference_yaw_lead_s: the controller does not try to turn after
+/// landing).
 struct LandingTarget {
   VecXd joints;                       ///< dim n
   double roll_rad = 0, pitch_rad = 0;

@@ -37,7 +37,7 @@ struct LandingMpcSettings {
   /// reference's body axes: roll, pitch, yaw to first order).
   Vec12d state_weights = (Vec12d() << 200, 200, 20, 100, 100, 500, 1, 1, 1, 20, 20, 20).finished();
   double force_weight = 1e-5;          ///< R = force_weight · I, 1/N²
-  double friction_coefficient = 0.6;   ///< μ of the pyramid
+  double friction_coefficient = 0.5;   ///< μ of the pyramid: the WBIC's (WbicSettings::friction_coefficient)
   double max_normal_force_N = 1000;    ///< f_z,max per contact point
   double height_offset_m = 0.05;       ///< reference CoM height above the CoM height at landing (paper: 0.05 m)
   double max_reference_pitch_rad = 0.8;  ///< paper: the reference pitch is clamped to 0.8 rad

@@ -46,7 +46,11 @@ struct WbicSettings {
   /// tipped over its toes within 2 s. At 1000 the forces absorb the task corrections and it stands (docs/landing.md).
   double weight_floating_base = 1000;
   double weight_reaction_force = 1.0; ///< W_rf, on δ_f in N²
-  double friction_coefficient = 0.6;  ///< μ used by the controller (below the simulated floor's worst case)
+  /// μ of the friction pyramid, a margin below the floor's worst case (the campaign's 0.6): the pyramid's corners
+  /// reach √2 μ, and stopping the spin's yaw saturated the feet. Spin campaign (50 trials, seeds 0–49 · 100–149, with
+  /// the MPC at the same μ and the yaw reference's lead): 0.42 / 0.45 / 0.5 / 0.55 / 0.6 gave 92 · 94 / 90 · 92 /
+  /// 96 · 96 / 98 · 94 / 94 · 92 %; WBIC 0.5 with MPC 0.6: 96 · 96, MPC 0.5 with WBIC 0.6: 96 · 92 %.
+  double friction_coefficient = 0.5;
   double max_normal_force_N = 1500;   ///< f_z,max per contact point
   /// Relative eigenvalue threshold of the pseudo-inverses: eigenvalues of J Jᵀ (or J M⁻¹ Jᵀ) below this fraction of
   /// the largest count as zero. Toe + heel dependence leaves ~1e-16; a genuine direction is far above 1e-9.

@@ -1,9 +1,10 @@
 // Issue 6's regression on shipped motions, as a user runs them: `aakd plan` the lateral and the forward jump (KD), the
 // lateral jump and the 180° spin (AAKD, ~20–40 s each), then `aakd execute --sim` lands and stands on the nominal
 // seed, and the robustness campaign (the issue's perturbations, seeds 0–19) keeps its success rate. Measured
-// (session 6): 20/20 for both KD jumps and the AAKD lateral jump, 17–18/20 for the spin. Before the estimator's no-slip
-// gate and the push as a force the spin made 6/20 and the KD forward jump 17/20; with the paper's centroidal task
-// instead of the CoM task (LandingMiddleTask) the forward jump made 15/20.
+// (session 7): 20/20 for both KD jumps, the AAKD lateral jump and the spin. The spin made 17–18/20 with the MPC's
+// reference at the touchdown yaw and the 0.6 friction pyramid, 6/20 before the estimator's no-slip gate and the push as
+// a force (the KD forward jump 17/20); with the paper's centroidal task instead of the CoM task (LandingMiddleTask)
+// the forward jump made 15/20.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,15 +25,13 @@ namespace fs = std::filesystem;
 const std::string kAakd = std::string(AAKD_BINARY_DIR) + "/cli/aakd";
 const std::string kMotions = std::string(AAKD_SOURCE_DIR) + "/problems/motions/";
 const std::string kUrdf = std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.urdf";
-/// Campaign trials, and the rates they must reach: the issue's 90 % where 20/20 was measured (room for two failures
-/// from a different machine's round-off); 75 % for the spin (17–18/20 measured, 6/20 without the estimator fixes).
+/// Campaign trials, and the rate they must reach: the issue's 90 % (20/20 measured; room for two failures from a
+/// different machine's round-off).
 constexpr int kTrials = 20;
 constexpr double kIssueSuccess = 0.9;
-constexpr double kSpinSuccess = 0.75;
-/// Foot slide on the nominal seed (the criterion is 5 cm): the jumps slide < 0.1 mm; the spin's feet pivot 2.8 cm
-/// while the landing stops its 3.6 N·m·s of yaw.
-constexpr double kJumpMaxSlide_m = 0.02;
-constexpr double kSpinMaxSlide_m = 0.04;
+/// Foot slide on the nominal seed (the criterion is 5 cm): the jumps slide < 0.1 mm; the spin's feet pivot 1.0 cm
+/// while the landing stops its 3.6 N·m·s of yaw (2.8 cm with the reference at the touchdown yaw).
+constexpr double kMaxSlide_m = 0.02;
 
 int shell(const std::string& command) {
   const int status = std::system(command.c_str());
@@ -86,19 +85,19 @@ void expect_lands_and_keeps_campaign_rate(const std::string& motion, const std::
 }
 
 TEST(ShippedLanding, LateralJumpKdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("lateral_jump", "kd", kJumpMaxSlide_m, kIssueSuccess);
+  expect_lands_and_keeps_campaign_rate("lateral_jump", "kd", kMaxSlide_m, kIssueSuccess);
 }
 
 TEST(ShippedLanding, ForwardJumpKdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("forward_jump", "kd", kJumpMaxSlide_m, kIssueSuccess);
+  expect_lands_and_keeps_campaign_rate("forward_jump", "kd", kMaxSlide_m, kIssueSuccess);
 }
 
 TEST(ShippedLanding, LateralJumpAakdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("lateral_jump", "aakd", kJumpMaxSlide_m, kIssueSuccess);
+  expect_lands_and_keeps_campaign_rate("lateral_jump", "aakd", kMaxSlide_m, kIssueSuccess);
 }
 
 TEST(ShippedLanding, Spin180AakdLandsAndKeepsItsCampaignRate) {
-  expect_lands_and_keeps_campaign_rate("spin180", "aakd", kSpinMaxSlide_m, kSpinSuccess);
+  expect_lands_and_keeps_campaign_rate("spin180", "aakd", kMaxSlide_m, kIssueSuccess);
 }
 
 }  // namespace
