@@ -69,8 +69,9 @@ struct LandingControllerSettings {
   double flight_kd = 2;
   /// The MPC's reference yaw leads the yaw at touchdown by ω_z × this (s): where the yaw rate comes to rest, about
   /// half the 0.12 s the landing takes to stop the spin's 6.5 rad/s (at a constant deceleration the yaw travels
-  /// ½ ω_z T). Campaign on the spin (50 trials, seeds 0–49 · 100–149): 0 / 0.03 / 0.06 / 0.1 s gave 84 · 86 /
-  /// 90 · 94 / 94 · 92 / 96 · 90 % (the last three with a 0.42 friction pyramid: 90 · 94, 92 · 94, 92 · 96 %).
+  /// ½ ω_z T). Campaign on the spin (50 trials, seeds 0–49 · 100–149), friction pyramids at μ 0.6: 0 / 0.06 /
+  /// 0.1 s gave 84 · 86 / 94 · 92 / 96 · 90 %; at μ 0.5: 0 / 0.03 / 0.06 / 0.1 s gave 90 · 88 / 96 · 96 / 96 · 96 /
+  /// 96 · 96 %.
   double reference_yaw_lead_s = 0.06;
   FootPlacementSettings placement;
   /// The legs blend from the plan's flight to the foot placement starting this long before the plan's end, over
