@@ -42,6 +42,14 @@ double takeoff_end_of(const Trajectory* plan) {
   return plan->time[plan->samples() - 1];
 }
 
+/// True when some sample of the plan has no active contact (a flight); a plan without contact flags has one.
+bool has_flight(const Trajectory* plan) {
+  if (plan == nullptr || plan->contact_active.size() == 0) return true;
+  for (int k = 0; k < plan->samples(); ++k)
+    if ((plan->contact_active.row(k).array() == 0).all()) return true;
+  return false;
+}
+
 }  // namespace
 
 LandingTarget landing_target_of(const Trajectory& plan) {
@@ -67,7 +75,7 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
       foot_of_point_(foot_of_points(model)),
       estimator_(model, settings.estimator),
       phases_(foot_of_point_, settings.phases, plan ? ExecutionPhase::Takeoff : ExecutionPhase::Flight,
-              plan ? plan->time[0] : 0.0, takeoff_end_of(plan)),
+              plan ? plan->time[0] : 0.0, takeoff_end_of(plan), has_flight(plan)),
       wbic_(model, settings.wbic),
       mpc_(model.total_mass(), static_cast<int>(model.foot_contacts().size()), settings.mpc),
       data_(model),

@@ -43,13 +43,14 @@ void ContactDebouncer::reset(const std::vector<bool>& state) {
 }
 
 PhaseMachine::PhaseMachine(std::vector<int> foot_of_point, PhaseMachineSettings settings, ExecutionPhase initial,
-                           double start_s, double takeoff_end_s)
+                           double start_s, double takeoff_end_s, bool plan_has_flight)
     : foot_of_point_(std::move(foot_of_point)),
       settings_(settings),
       debouncer_(static_cast<int>(foot_of_point_.size()), settings.debounce_ticks),
       phase_(initial),
       phase_start_s_(start_s),
-      takeoff_end_s_(takeoff_end_s) {
+      takeoff_end_s_(takeoff_end_s),
+      plan_has_flight_(plan_has_flight) {
   for (int f : foot_of_point_) feet_ = std::max(feet_, f + 1);
   // Standing on the ground at the start of a takeoff: the switches are closed already.
   if (initial == ExecutionPhase::Takeoff) debouncer_.reset(std::vector<bool>(foot_of_point_.size(), true));
@@ -65,7 +66,14 @@ ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_
   touchdown_now_ = false;
   switch (phase_) {
     case ExecutionPhase::Takeoff:
-      if (time_s >= takeoff_end_s_) enter(ExecutionPhase::Flight, time_s);
+      if (time_s < takeoff_end_s_) break;
+      if (plan_has_flight_) {
+        enter(ExecutionPhase::Flight, time_s);
+      } else {  // the feet never left the ground: a flight phase here would swing the standing legs
+        enter(ExecutionPhase::Landing, time_s);
+        touchdown_s_ = time_s;
+        touchdown_now_ = true;
+      }
       break;
     case ExecutionPhase::Flight: {
       if (time_s - phase_start_s_ < settings_.min_flight_s) break;

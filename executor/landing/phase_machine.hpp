@@ -39,9 +39,10 @@ struct PhaseMachineSettings {
 class PhaseMachine {
  public:
   /// `foot_of_point[i]`: which foot (0, 1, ...) contact point i belongs to. `takeoff_end_s`: when the plan's
-  /// takeoff ends (controller clock); the machine starts in `initial` at `start_s`.
+  /// takeoff ends (controller clock); the machine starts in `initial` at `start_s`. `plan_has_flight` false: the
+  /// plan never leaves the ground (a standing plan), so its end is no liftoff and the machine goes on to landing there.
   PhaseMachine(std::vector<int> foot_of_point, PhaseMachineSettings settings, ExecutionPhase initial,
-               double start_s, double takeoff_end_s);
+               double start_s, double takeoff_end_s, bool plan_has_flight = true);
 
   /// One tick with the raw switch readings; returns the phase for this tick.
   ExecutionPhase update(double time_s, const std::vector<bool>& raw_contacts);
@@ -63,6 +64,7 @@ class PhaseMachine {
   ExecutionPhase phase_;
   double phase_start_s_;
   double takeoff_end_s_;
+  bool plan_has_flight_;
   double touchdown_s_ = 0;
   double first_contact_s_ = -1;
   bool touchdown_now_ = false;

@@ -1,5 +1,6 @@
 // The phase machine and the foot-switch debounce: a glitch changes nothing, touchdown needs debounced contacts on
-// every foot (or one foot for a while), contacts at liftoff are ignored, and takeoff ends by the plan's clock.
+// every foot (or one foot for a while), contacts at liftoff are ignored, takeoff ends by the plan's clock, and a plan
+// without a flight lands at its end.
 #include <gtest/gtest.h>
 
 #include "executor/landing/phase_machine.hpp"
@@ -79,6 +80,19 @@ TEST(PhaseMachine, ContactsRightAfterLiftoffAreIgnored) {
   for (int k = 0; k < 3; ++k, t += kTick_s) m.update(t, {true, true, true, true});
   EXPECT_EQ(m.phase(), ExecutionPhase::Landing);
   EXPECT_NEAR(m.touchdown_time_s(), t - kTick_s, 1e-12);
+}
+
+TEST(PhaseMachine, APlanThatNeverLeavesTheGroundGoesFromTakeoffToLanding) {
+  // A standing plan's end is no liftoff: a flight phase there would swing the loaded legs to a foot placement (the
+  // robot jumped 0.24 m and fell). The machine lands at the plan's end instead, with the touchdown marked.
+  PhaseMachine m(kFootOfPoint, PhaseMachineSettings{}, ExecutionPhase::Takeoff, 0, 0.3, /*plan_has_flight=*/false);
+  double t = 0;
+  for (; t < 0.3 - 1e-9; t += kTick_s) EXPECT_EQ(m.update(t, {true, true, true, true}), ExecutionPhase::Takeoff);
+  EXPECT_EQ(m.update(0.3, {true, true, true, true}), ExecutionPhase::Landing);
+  EXPECT_TRUE(m.touchdown_now());
+  EXPECT_NEAR(m.touchdown_time_s(), 0.3, 1e-12);
+  EXPECT_EQ(m.update(0.3 + kTick_s, {true, true, true, true}), ExecutionPhase::Landing);
+  EXPECT_FALSE(m.touchdown_now());
 }
 
 TEST(PhaseMachine, StandsAfterSettling) {
