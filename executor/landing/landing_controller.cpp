@@ -52,6 +52,11 @@ bool has_flight(const Trajectory* plan) {
 
 }  // namespace
 
+int plan_force_knot(const Trajectory& plan, double t) {
+  const int k = segment_index(plan, t);
+  return t > plan.time[k] && k + 1 < plan.samples() ? k + 1 : k;
+}
+
 LandingTarget landing_target_of(const Trajectory& plan) {
   AAKD_DEMAND(plan.samples() > 0, "landing_target_of: empty plan");
   LandingTarget target;
@@ -180,6 +185,7 @@ void LandingController::limit_requests(const SensorReadings& readings, std::span
 void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   sample_at(*plan_, t, sample_);
   const int n = model_.n_joints;
+  const int force_knot = plan_force_knot(*plan_, t);
   const Mat3d R_plan = base_rotation<double>(sample_.q);
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
@@ -189,8 +195,9 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
     const bool active = column < 0 || sample_.contact_active.size() == 0 || sample_.contact_active[column] != 0;
     if (!active) continue;
     cmd.contacts.push_back(points_[i]);
-    forces.push_back(column >= 0 && sample_.contact_f_W.size() > 0 ? Vec3d(sample_.contact_f_W.segment<3>(3 * column))
-                                                                    : Vec3d::Zero());
+    forces.push_back(column >= 0 && plan_->contact_f_W.size() > 0
+                         ? Vec3d(plan_->contact_f_W.row(force_knot).segment<3>(3 * column).transpose())
+                         : Vec3d::Zero());
   }
   cmd.f_des_W.resize(3, static_cast<int>(forces.size()));
   for (size_t i = 0; i < forces.size(); ++i) cmd.f_des_W.col(static_cast<int>(i)) = forces[i];

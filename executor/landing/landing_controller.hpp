@@ -100,6 +100,12 @@ struct LandingTarget {
 /// stand in (the lateral jump's ends with the hips abducted ±0.4 rad, the feet 0.12–0.32 m beside the CoM).
 LandingTarget landing_target_of(const Trajectory& plan);
 
+/// The plan knot whose contact forces act at plan time t (within the plan's times), for the takeoff's force
+/// references: the plans are backward Euler, so knot k's force holds over (t_{k−1}, t_k]. Interpolating between
+/// knots, as sample_at does, delays each force by half a knot (the front flip's heel forces rise 150 → 640 N within
+/// two 25 ms knots of its push-off).
+int plan_force_knot(const Trajectory& plan, double t);
+
 /// Wall-clock durations of the controller's parts, for the timing statistics (µs).
 struct ControllerTimings {
   std::vector<double> wbic_us, mpc_us, estimator_us;
