@@ -85,6 +85,7 @@ nlohmann::json to_json(const ValidateOptions& o, const Trajectory& traj, const T
           {"unattainable_power_samples", r.unattainable_power_samples},
           {"max_base_residual_force_N", finite_or_null(r.max_base_residual_force_N)},
           {"max_base_residual_moment_Nm", finite_or_null(r.max_base_residual_moment_Nm)},
+          {"max_discretization_gap_Nm", finite_or_null(r.max_discretization_gap_Nm)},
           {"max_contact_position_error_m", finite_or_null(r.max_contact_position_error_m)},
           {"notes", r.notes},
           {"joints", joints},
@@ -107,6 +108,11 @@ void print_table(const ValidateOptions& o, const Trajectory& traj, const TorqueV
     std::cout << fmt::format("dynamic consistency: base residual ≤ {} N, {} N·m; contact points within {} mm\n",
                              num(r.max_base_residual_force_N, 1), num(r.max_base_residual_moment_Nm, 1),
                              num(1e3 * r.max_contact_position_error_m, 1));
+  }
+  if (std::isfinite(r.max_discretization_gap_Nm)) {
+    std::cout << fmt::format("discretization: knot and interval-midpoint torques within {} N·m ({} at t = {} s)\n",
+                             num(r.max_discretization_gap_Nm, 1), r.joints[r.discretization_gap_joint].joint,
+                             num(r.time[r.discretization_gap_sample], 3));
   }
   for (const std::string& note : r.notes) std::cout << "note: " << note << "\n";
   std::cout << fmt::format("{:<22} {:>11} {:>8} {:>10} {:>8} {:>9} {:>9} {:>9} {:>5}\n", "joint", "margin N·m",

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
 #include "models/actuators.hpp"
+#include "models/configuration.hpp"
 #include "models/contact_dynamics.hpp"
 #include "models/dynamics.hpp"
 #include "models/error.hpp"
@@ -61,6 +64,37 @@ void inverse_dynamics_torques(const Model& model, const Trajectory& traj, const 
     r.max_base_residual_force_N = std::max(r.max_base_residual_force_N, base.tail<3>().norm());
   }
   if (traj.contact_p_W.rows() != N) r.max_contact_position_error_m = kNaN;
+}
+
+/// The plan's torques evaluated again at each interval's midpoint (TorqueValidation::max_discretization_gap_Nm).
+void discretization_gap(const Model& model, const Trajectory& traj, const std::vector<int>& contacts,
+                        TorqueValidation& r) {
+  r.max_discretization_gap_Nm = 0;
+  Data<double> data(model);
+  for (int k = 1; k < traj.samples(); ++k) {
+    const double dt = traj.time[k] - traj.time[k - 1];
+    if (!(dt > 0)) continue;
+    const VecXd v0 = traj.v.row(k - 1).transpose(), v1 = traj.v.row(k).transpose();
+    const VecXd q_mid = integrate<double>(model, VecXd(traj.q.row(k - 1).transpose()), VecXd(0.5 * dt * v1));
+    const VecXd tau_mid = inverse_dynamics_with_contacts(model, data, q_mid, VecXd(0.5 * (v0 + v1)),
+                                                         VecXd((v1 - v0) / dt), contacts,
+                                                         VecXd(traj.contact_f_W.row(k).transpose()));
+    int j = 0;
+    const double gap = (r.exact_tau.row(k).transpose() - tau_mid.tail(model.n_joints)).cwiseAbs().maxCoeff(&j);
+    if (gap > r.max_discretization_gap_Nm) {
+      r.max_discretization_gap_Nm = gap;
+      r.discretization_gap_sample = k;
+      r.discretization_gap_joint = j;
+    }
+  }
+  if (r.max_discretization_gap_Nm > kDiscretizationNote_Nm) {
+    const int k = r.discretization_gap_sample;
+    r.notes.push_back(fmt::format("the samples do not resolve the motion at t = {:.3f} s: {}'s exact torque differs "
+                                  "by {:.1f} N·m at the interval's midpoint; near it the verdict rests on the time "
+                                  "discretization",
+                                  traj.time[k], model.joint_names[r.discretization_gap_joint],
+                                  r.max_discretization_gap_Nm));
+  }
 }
 
 /// Index of the smallest finite entry (callers ensure there is one).
@@ -152,7 +186,10 @@ TorqueValidation validate_torques(const Model& model, const JointActuatorModel& 
   const std::vector<int> contacts = model_contacts(model, traj, context);
   if (ch.vdot && ch.contact_f_W) {
     inverse_dynamics_torques(model, traj, contacts, r);
+    if (is_plan && N > 1) discretization_gap(model, traj, contacts, r);
+    else r.max_discretization_gap_Nm = kNaN;
   } else {
+    r.max_discretization_gap_Nm = kNaN;
     r.max_base_residual_force_N = r.max_base_residual_moment_Nm = r.max_contact_position_error_m = kNaN;
     r.notes.push_back(std::string("no inverse-dynamics torques: the log has no ") +
                       (ch.vdot ? "contact forces (contact/*/f_W/*)" : "accelerations (qdd/*)"));

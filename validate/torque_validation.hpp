@@ -30,6 +30,9 @@ class JointActuatorModel;
 /// actuator model can tell apart.
 inline constexpr double kViolationToleranceAbs_Nm = 0.5;
 inline constexpr double kViolationToleranceRel = 0.01;
+/// A discretization gap (TorqueValidation::max_discretization_gap_Nm) beyond this gets a note: ten times the violation
+/// tolerance, where the sampling, not the actuator model, decides the verdict.
+inline constexpr double kDiscretizationNote_Nm = 5.0;
 
 struct TorqueValidationOptions {
   double tolerance_abs_Nm = kViolationToleranceAbs_Nm;
@@ -84,6 +87,14 @@ struct TorqueValidation {
   /// Max over samples of its force (N) and moment (N·m) norms; NaN without exact torques.
   double max_base_residual_force_N = 0;
   double max_base_residual_moment_Nm = 0;
+  /// Plans: how much the exact torques depend on the time resolution. The largest |τ_knot − τ_mid| over joints and
+  /// samples k ≥ 1, with τ_mid the inverse dynamics at the interval's midpoint (q_{k−1} ⊕ v_k Δt/2, (v_{k−1} + v_k)/2,
+  /// (v_k − v_{k−1})/Δt, the sample's forces): the two agree where the samples resolve the motion and part where
+  /// they do not (a flip's 25 ms push-off: ~50 N·m at liftoff), and there the verdict rests on the discretization.
+  /// NaN for logs and single samples.
+  double max_discretization_gap_Nm = 0;
+  int discretization_gap_sample = 0;
+  int discretization_gap_joint = 0;  ///< model joint index
   /// Largest distance between a contact's `contact_p_W` and the model's contact point at q, over samples where its
   /// force is non-zero (m); NaN without contact channels.
   double max_contact_position_error_m = 0;

@@ -2,6 +2,7 @@
 // battery droop, violation intervals, approximate vs exact torques, bad input, plots.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/error.hpp"
@@ -248,6 +249,55 @@ TEST_F(TorqueValidationTest, APlanWithoutContactForcesOrAccelerationsIsBadInput)
   EXPECT_TRUE(std::isnan(r.joints[0].max_approximation_error_Nm));
   ASSERT_EQ(r.notes.size(), 1u);
   EXPECT_NE(r.notes[0].find("accelerations"), std::string::npos);
+}
+
+/// A plan swinging both knees at `rate_rad_s` amplitude 0.3 rad, sampled every dt over 0.2 s: the base still on its
+/// standing forces, v̇ by the planner's backward differences.
+Trajectory swinging_knees(const Model& model, double dt, double rate_rad_s) {
+  const int N = static_cast<int>(std::lround(0.2 / dt)) + 1;
+  Trajectory traj = test::standing_plan(model, N);
+  const double amplitude_rad = 0.3;
+  for (int k = 0; k < N; ++k) {
+    const double t = k * dt;
+    traj.time[k] = t;
+    for (const char* knee : {"left_knee", "right_knee"}) {
+      const int j = model.joint_index(knee);
+      traj.q(k, Model::q_index(j)) += amplitude_rad * std::sin(rate_rad_s * t);
+      traj.v(k, Model::v_index(j)) = amplitude_rad * rate_rad_s * std::cos(rate_rad_s * t);
+    }
+  }
+  for (int k = 1; k < N; ++k) traj.vdot.row(k) = (traj.v.row(k) - traj.v.row(k - 1)) / dt;
+  traj.vdot.row(0) = traj.vdot.row(1);
+  return traj;
+}
+
+TEST_F(TorqueValidationTest, DiscretizationGapShrinksWithTheSampleSpacingAndIsNotedWhereItDecides) {
+  // Standing still, the knot and midpoint evaluations are the same torques.
+  const TorqueValidation still = validate_torques(model(), actuators(), test::standing_plan(model(), 5));
+  EXPECT_LT(still.max_discretization_gap_Nm, kTorqueTol_Nm);
+  // A fast knee swing (40 rad/s, 12 rad/s peak rate: a flip's) at the planner's 25 ms is not resolved (gap 7.9 N·m);
+  // at a quarter of the spacing the gap falls about fourfold (1.8 N·m; first order: the midpoint sits half a sample
+  // earlier).
+  const double rate_rad_s = 40;
+  const TorqueValidation coarse = validate_torques(model(), actuators(), swinging_knees(model(), 0.025, rate_rad_s));
+  const TorqueValidation fine = validate_torques(model(), actuators(), swinging_knees(model(), 0.00625, rate_rad_s));
+  EXPECT_GT(coarse.max_discretization_gap_Nm, kDiscretizationNote_Nm);
+  EXPECT_GT(coarse.max_discretization_gap_Nm, 3 * fine.max_discretization_gap_Nm);
+  EXPECT_LT(fine.max_discretization_gap_Nm, coarse.max_discretization_gap_Nm / 3);
+  // On a leg: the knees swing, the hips and ankles carry them.
+  const std::string joint = model().joint_names[coarse.discretization_gap_joint];
+  EXPECT_TRUE(joint.find("hip") != std::string::npos || joint.find("knee") != std::string::npos ||
+              joint.find("ankle") != std::string::npos)
+      << joint;
+  const auto noted = [](const TorqueValidation& r) {
+    return std::any_of(r.notes.begin(), r.notes.end(),
+                       [](const std::string& n) { return n.find("do not resolve the motion") != std::string::npos; });
+  };
+  EXPECT_TRUE(noted(coarse));
+  EXPECT_EQ(noted(fine), fine.max_discretization_gap_Nm > kDiscretizationNote_Nm);
+  // Logs are judged on their measured torques: no gap.
+  EXPECT_TRUE(std::isnan(validate_torques(model(), actuators(), test::standing_plan(model(), 5, TrajectoryKind::Log))
+                             .max_discretization_gap_Nm));
 }
 
 TEST_F(TorqueValidationTest, PlotShowsLimitsEnvelopesAndViolations) {
