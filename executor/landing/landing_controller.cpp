@@ -57,6 +57,15 @@ int plan_force_knot(const Trajectory& plan, double t) {
   return t > plan.time[k] && k + 1 < plan.samples() ? k + 1 : k;
 }
 
+double takeoff_base_weight(const LandingControllerSettings& settings, double takeoff_end_s, double t) {
+  const double start_s = takeoff_end_s - settings.takeoff_pushoff_lead_s;
+  const double s = settings.takeoff_pushoff_ramp_s > 0
+                       ? std::clamp((t - start_s) / settings.takeoff_pushoff_ramp_s, 0.0, 1.0)
+                       : (t >= start_s ? 1.0 : 0.0);
+  // Geometric: the weight spans three and a half decades, and a linear ramp would stay above 100 for most of it.
+  return std::pow(settings.wbic.weight_floating_base, 1 - s) * std::pow(settings.takeoff_pushoff_weight, s);
+}
+
 LandingTarget landing_target_of(const Trajectory& plan) {
   AAKD_DEMAND(plan.samples() > 0, "landing_target_of: empty plan");
   LandingTarget target;
@@ -76,11 +85,12 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
       plan_(plan),
       target_(std::move(target)),
       settings_(settings),
+      takeoff_end_s_(takeoff_end_of(plan)),
       points_(model.foot_contacts()),
       foot_of_point_(foot_of_points(model)),
       estimator_(model, settings.estimator),
       phases_(foot_of_point_, settings.phases, plan ? ExecutionPhase::Takeoff : ExecutionPhase::Flight,
-              plan ? plan->time[0] : 0.0, takeoff_end_of(plan), has_flight(plan)),
+              plan ? plan->time[0] : 0.0, takeoff_end_s_, has_flight(plan)),
       wbic_(model, settings.wbic),
       mpc_(model.total_mass(), static_cast<int>(model.foot_contacts().size()), settings.mpc),
       data_(model),
@@ -189,6 +199,7 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   const Mat3d R_plan = base_rotation<double>(sample_.q);
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
+  wbic_.settings().weight_floating_base = takeoff_base_weight(settings_, takeoff_end_s_, t);
   std::vector<Vec3d> forces;
   for (size_t i = 0; i < points_.size(); ++i) {
     const int column = plan_contact_of_point_[i];
@@ -368,7 +379,9 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
 }
 
 void LandingController::send_wbic(std::span<JointCommand> commands) {
-  wbic_.settings().gains = phases_.phase() == ExecutionPhase::Takeoff ? settings_.wbic.gains : settings_.landing_gains;
+  const bool in_takeoff = phases_.phase() == ExecutionPhase::Takeoff;
+  wbic_.settings().gains = in_takeoff ? settings_.wbic.gains : settings_.landing_gains;
+  if (!in_takeoff) wbic_.settings().weight_floating_base = settings_.wbic.weight_floating_base;  // takeoff() sets its own
   const auto start = Clock::now();
   const WbicOutput& out = wbic_.compute(q_, v_, wbic_cmd_);
   timings_.wbic_us.push_back(elapsed_us(start));

@@ -85,7 +85,22 @@ struct LandingControllerSettings {
   /// run their PD on their own encoder readings, which differ from the controller's by the sensor noise
   /// (kd·σ_q̇ ≈ 0.1 N·m), so a request capped exactly at the edge lands above it half the time.
   double request_fraction = 0.99;
+  /// The takeoff's W_fb (wbic.weight_floating_base in the crouch) falls geometrically to takeoff_pushoff_weight over
+  /// takeoff_pushoff_ramp_s, starting takeoff_pushoff_lead_s (s) before the plan's liftoff, and stays there until
+  /// the feet leave. At W_fb 1000 the QP meets the base rows by moving the plan's forces, which the push-off needs
+  /// as planned (front flip k_y at liftoff 8.47 of the plan's 11.6 N·m·s; 9.89 at W_fb 1 all takeoff), while the
+  /// crouch's CoM feedback acts through that redistribution (W_fb 1 all takeoff: spin 82 · 82 %). Lead 0.1 s, ramp
+  /// 0.025 s, weight 0.3: flip 9.54; campaigns (50 trials, seeds 0–49 · 100–149) spin 98 · 96 → 96 · 100 %, forward
+  /// jump AAKD 100 · 98 → 98 · 98, KD 100 · 98 → 100 · 96, lateral jump AAKD and KD 100 · 100 unchanged. Lead 0.15 s
+  /// or weight 10: forward jump KD s100 80 / 88 %.
+  double takeoff_pushoff_lead_s = 0.1;
+  double takeoff_pushoff_ramp_s = 0.025;
+  double takeoff_pushoff_weight = 0.3;  ///< on δ_fb in (m/s², rad/s²)², against W_rf = 1 on N²
 };
+
+/// The takeoff WBIC's W_fb at plan time t for a plan whose takeoff ends (liftoff) at takeoff_end_s
+/// (LandingControllerSettings::takeoff_pushoff_lead_s).
+double takeoff_base_weight(const LandingControllerSettings& settings, double takeoff_end_s, double t);
 
 /// Where the motion should end: the landing posture (joints) and the torso's roll and pitch in it (the yaw is
 /// where the yaw rate at touchdown comes to rest, reference_yaw_lead_s: the controller does not try to turn after
@@ -170,6 +185,7 @@ class LandingController : public Controller {
   const Trajectory* plan_;
   LandingTarget target_;
   LandingControllerSettings settings_;
+  double takeoff_end_s_;  ///< plan time of the plan's liftoff (the end of its first phase)
   std::vector<int> points_;  ///< model.foot_contacts()
   std::vector<int> foot_of_point_;  ///< per point: its foot (0, 1, ...)
   std::vector<int> plan_contact_of_point_;  ///< per point: its column in the plan's contacts (−1: none)
