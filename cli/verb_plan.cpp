@@ -70,6 +70,10 @@ int run_plan(const PlanOptions& options) {
   }
 
   if (options.json) {
+    // Recorded per AAKD solve; a KD plan has none (null, not a residual of 0).
+    const auto base_residual = [&](double RefinementRound::*field) {
+      return result.rounds.empty() ? nlohmann::json(nullptr) : nlohmann::json(result.rounds.back().*field);
+    };
     nlohmann::json out = {{"motion", spec.name},
                           {"planner", to_string(spec.planner)},
                           {"status", std::string(to_string(result.solve.status))},
@@ -81,8 +85,8 @@ int run_plan(const PlanOptions& options) {
                           {"primal_infeasibility", result.solve.primal_infeasibility},
                           {"refinement_rounds", result.refinement_rounds},
                           {"torque_model_error_Nm", result.torque_model_error_Nm},
-                          {"base_residual_force_N", result.rounds.empty() ? 0.0 : result.rounds.back().base_force_N},
-                          {"base_residual_moment_Nm", result.rounds.empty() ? 0.0 : result.rounds.back().base_moment_Nm},
+                          {"base_residual_force_N", base_residual(&RefinementRound::base_force_N)},
+                          {"base_residual_moment_Nm", base_residual(&RefinementRound::base_moment_Nm)},
                           {"refinement_failure", result.refinement_failure},
                           {"worst_constraint", {{"set", result.solve.worst.constraint_set},
                                                 {"row", result.solve.worst.row},

@@ -623,7 +623,11 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       worst_drop = std::max(worst_drop, v_k - drawn);
       v_k = std::min(v_k, drawn);
     }
-    if (model_gap(traj).error_Nm <= spec.solver.torque_model_tolerance_Nm && worst_drop <= kVoltageSettled_V) break;
+    // The gap of this very solution was recorded when it solved.
+    if (result.rounds.back().model_error_Nm <= spec.solver.torque_model_tolerance_Nm &&
+        worst_drop <= kVoltageSettled_V) {
+      break;
+    }
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
     next_problem->start_from(result.solve.x);
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last

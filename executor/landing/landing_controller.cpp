@@ -199,7 +199,6 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   const Mat3d R_plan = base_rotation<double>(sample_.q);
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
-  wbic_.settings().weight_floating_base = takeoff_base_weight(settings_, takeoff_end_s_, t);
   std::vector<Vec3d> forces;
   for (size_t i = 0; i < points_.size(); ++i) {
     const int column = plan_contact_of_point_[i];
@@ -381,7 +380,8 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
 void LandingController::send_wbic(std::span<JointCommand> commands) {
   const bool in_takeoff = phases_.phase() == ExecutionPhase::Takeoff;
   wbic_.settings().gains = in_takeoff ? settings_.wbic.gains : settings_.landing_gains;
-  if (!in_takeoff) wbic_.settings().weight_floating_base = settings_.wbic.weight_floating_base;  // takeoff() sets its own
+  wbic_.settings().weight_floating_base = in_takeoff ? takeoff_base_weight(settings_, takeoff_end_s_, last_time_s_)
+                                                     : settings_.wbic.weight_floating_base;
   const auto start = Clock::now();
   const WbicOutput& out = wbic_.compute(q_, v_, wbic_cmd_);
   timings_.wbic_us.push_back(elapsed_us(start));
