@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/report_output.hpp"
+#include "cli/plan_world.hpp"
 #include "cli/verbs.hpp"
 #include "executor/landing/perturbation.hpp"
 #include "executor/landing/sim_execution.hpp"
@@ -92,11 +93,15 @@ Trial run_trial(const Model& model, const ActuatorSet& actuators, const Trajecto
   Simulator sim(sim_model, actuators, config);
   TrajectorySample first;
   get_sample(plan, 0, first);
-  sim.reset(first.q, VecXd::Zero(model.nv), plan.time[0]);
+  // The robot starts standing where the plan starts, on the floor as perturbed: a shifted floor moves the touchdown
+  // (a robot on a platform starts where it was).
+  VecXd q_start = first.q;
+  q_start[2] += config.terrain.height_at(first.q[0], first.q[1]) - base.terrain.height_at(first.q[0], first.q[1]);
+  sim.reset(q_start, VecXd::Zero(model.nv), plan.time[0]);
   SensorModel sensors(sim_model, config.sensors, config.time_step_s, seed);
   const LandingTarget target = landing_target_of(plan);
   LandingControllerSettings settings;
-  settings.estimator.ground_height_m = base.terrain.ground_height;  // the controller does not know the shift
+  settings.estimator.terrain = base.terrain;  // the plan's world: the controller does not know the shift
   LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), settings);
   controller.set_actuators(actuators);
   if (options.cheat) {
@@ -288,7 +293,7 @@ int run_execute(const ExecuteOptions& options) {
   const ActuatorSet actuators = load_actuator_file(default_actuator_file(options.model));
   const Trajectory plan = read_trajectory(options.plan, model);
   if (plan.samples() < 2) throw InputError(options.plan + ": expected a plan with at least 2 samples");
-  const SimConfig config = options.config.empty() ? SimConfig{} : load_sim_config(options.config);
+  const SimConfig config = sim_config_for_plan(plan, options.plan, options.config);
   std::optional<PerturbationSpec> spec;
   if (!options.perturb.empty()) spec = load_perturbation(options.perturb);
   else if (options.trials > 0) spec = default_campaign_perturbation();

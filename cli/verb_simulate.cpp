@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "cli/report_output.hpp"
+#include "cli/plan_world.hpp"
 #include "cli/verbs.hpp"
 #include "executor/replay_controller.hpp"
 #include "executor/sim/sensors.hpp"
@@ -56,7 +57,7 @@ int run_simulate(const SimulateOptions& options) {
   const Model model = load_model(options.model);
   const ActuatorSet actuators = load_actuator_file(default_actuator_file(options.model));
   const Trajectory plan = read_trajectory(options.plan, model);
-  const SimConfig config = options.config.empty() ? SimConfig{} : load_sim_config(options.config);
+  const SimConfig config = sim_config_for_plan(plan, options.plan, options.config);
   if (options.log_every < 1) throw InputError("--log-every: expected an integer >= 1, got " +
                                               std::to_string(options.log_every));
 

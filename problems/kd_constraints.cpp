@@ -587,6 +587,57 @@ class FrictionPyramid final : public ContactPairConstraint {
   double mu_;
 };
 
+/// Each foot's centre of pressure stays off its edges: every point of a foot in stance carries at least a share α of
+/// the foot's normal load, f_z,i − α Σ_foot f_z ≥ 0 (α < 1 / points). A plan with a foot's whole load on its heel
+/// (or toe) balances the foot on a line, and the robot's foot rolls off it at the first error: the simulated front
+/// flip rocked from heel to toe and lifted its toes 5 mm through the push-off (docs/motion-spec.md). Linear.
+class FootPressureMargin final : public ConstraintSet {
+ public:
+  struct Row {
+    int knot;
+    int point;               ///< the contact slot that carries the share
+    std::vector<int> foot;   ///< the foot's contact slots (point among them)
+  };
+  FootPressureMargin(const KdContext& ctx, std::vector<Row> rows, double share)
+      : ConstraintSet("foot_pressure_margin", static_cast<int>(rows.size())),
+        ctx_(ctx),
+        rows_(std::move(rows)),
+        share_(share) {
+    provide_zero_hessian();
+    SparseBlock& b = declare_jacobian(ctx.vars.contact_f);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      for (int i : rows_[r].foot) b.declare(static_cast<int>(r), z_index(rows_[r].knot, i));
+    }
+  }
+  int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setZero();
+    upper.setConstant(kUnbounded);
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const auto f = x[ctx_.vars.contact_f];
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const Row& row = rows_[r];
+      double load = 0;
+      for (int i : row.foot) load += f[z_index(row.knot, i)];
+      g[static_cast<long>(r)] = f[z_index(row.knot, row.point)] - share_ * load;
+    }
+  }
+  void jacobian(const VariableValues&, BlockSet& J) const override {
+    SparseBlock& b = J(ctx_.vars.contact_f);
+    for (std::size_t r = 0; r < rows_.size(); ++r) {
+      const Row& row = rows_[r];
+      for (int i : row.foot) b.at(static_cast<int>(r), z_index(row.knot, i)) = (i == row.point ? 1.0 : 0.0) - share_;
+    }
+  }
+
+ private:
+  int z_index(int k, int slot) const { return nc3(ctx_) * k + 3 * slot + 2; }
+  KdContext ctx_;
+  std::vector<Row> rows_;
+  double share_;
+};
+
 // ---------------------------------------------------------------------------------------------------------------
 /// Adds one leg's linearised torques −J_lᵀ f (full joint indices) into tau, with `data` holding the placements of
 /// the linearisation point (the linearised joints at their expansion point, the others as they are) of a model
@@ -651,18 +702,25 @@ VecX<T> at_expansion_point(const KdContext& ctx, const LegChain& leg, int k, Vec
 /// dependence on q, f, v_k and v_{k−1} once per envelope line (5× fewer Jacobian nonzeros, a smaller KKT system).
 class TorqueModel final : public ConstraintSet {
  public:
-  struct Row {
+  /// The torques of knot `knot`'s force and acceleration at the configuration (and velocity) of knot
+  /// `configuration`: the knot itself, or the knot before it for an interval-start row (TorquePair).
+  struct Evaluation {
     int knot;
+    int configuration;
+    bool operator==(const Evaluation&) const = default;
+  };
+  struct Row {
+    Evaluation at;
     int joint;
     double weight;  ///< 1 / s_j (1/N·m)
   };
-  TorqueModel(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows, std::vector<int> knots,
-              std::vector<ReferenceInertia> inertia)
+  TorqueModel(const KdContext& ctx, const std::vector<LegChain>& legs, std::vector<Row> rows,
+              std::vector<Evaluation> evaluations, std::vector<ReferenceInertia> inertia)
       : ConstraintSet("torque_model", static_cast<int>(rows.size())),
         ctx_(ctx),
         legs_(legs),
         rows_(std::move(rows)),
-        knots_(std::move(knots)),
+        evaluations_(std::move(evaluations)),
         inertia_(std::move(inertia)),
         workspaces_(*ctx.model),
         branches_(make_branches(*ctx.model)) {
@@ -671,9 +729,10 @@ class TorqueModel final : public ConstraintSet {
     SparseBlock& v = declare_jacobian(ctx.vars.v);
     declare_jacobian(ctx.vars.tau).declare_diagonal(0, 0, num_rows());
     for (std::size_t r = 0; r < rows_.size(); ++r) {
-      const int k = rows_[r].knot, rr = static_cast<int>(r);
+      const auto [k, c] = rows_[r].at;
+      const int rr = static_cast<int>(r);
       if (in_stance(k)) {
-        q.declare_dense(rr, nv(ctx) * k, 1, nv(ctx));
+        q.declare_dense(rr, nv(ctx) * c, 1, nv(ctx));
         f.declare_dense(rr, nc3(ctx) * k, 1, nc3(ctx));
       } else if (exact_at(k)) {
         q.declare_dense(rr, nv(ctx) * k, 1, nv(ctx));
@@ -686,7 +745,7 @@ class TorqueModel final : public ConstraintSet {
     }
     declare_hessians();
   }
-  int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].knot; }
+  int knot_of_row(int row) const override { return rows_[static_cast<std::size_t>(row)].at.knot; }
 
   /// The leg torques are nonlinear in q and bilinear in (q, f) at stance knots; the rest of a row is linear.
   void declare_hessians() {
@@ -700,10 +759,10 @@ class TorqueModel final : public ConstraintSet {
       leg_branch_.push_back(branch);
     }
     const int n_v = nv(ctx_);
-    for (int k : knots_) {
+    for (const auto& [k, c] : evaluations_) {
       if (in_stance(k)) {
-        declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
-        declare_hessian(ctx_.vars.contact_f, ctx_.vars.q).declare_dense(nc3(ctx_) * k, n_v * k, nc3(ctx_), n_v);
+        declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * c, n_v);
+        declare_hessian(ctx_.vars.contact_f, ctx_.vars.q).declare_dense(nc3(ctx_) * k, n_v * c, nc3(ctx_), n_v);
       } else if (exact_at(k)) {
         declare_lower(declare_hessian(ctx_.vars.q, ctx_.vars.q), n_v * k, n_v);
         declare_lower(declare_hessian(ctx_.vars.v, ctx_.vars.v), n_v * k, n_v);
@@ -716,10 +775,11 @@ class TorqueModel final : public ConstraintSet {
   void hessian(const VariableValues& x, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
     std::size_t r = 0;
-    for (int k : knots_) {
-      // Σ_r λ_r τ_j(r) / s_j(r): the rows of knot k as one weighted sum of its joint torques.
+    for (const Evaluation& e : evaluations_) {
+      const auto [k, c] = e;
+      // Σ_r λ_r τ_j(r) / s_j(r): the rows of one evaluation as one weighted sum of its joint torques.
       VecXd w = VecXd::Zero(ctx_.model->n_joints);
-      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+      for (; r < rows_.size() && rows_[r].at == e; ++r) {
         w[rows_[r].joint] += lambda[static_cast<long>(r)] * rows_[r].weight;
       }
       if (exact_at(k)) {
@@ -777,7 +837,7 @@ class TorqueModel final : public ConstraintSet {
       if (!in_stance(k)) continue;
       // Leg by leg: a leg's torques depend on the base rotation, its own joints and its own contacts' forces, so
       // each leg is one pair of passes over its branch's model (model_branches.hpp).
-      const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
+      const VecXd x_q = x[ctx_.vars.q].segment(n_q * c, n_q);
       const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
       MatXd H_in = MatXd::Zero(n_q + n_f, n_q + n_f);  // over [x_q, f]
       for (std::size_t l = 0; l < legs_.size(); ++l) {
@@ -786,7 +846,7 @@ class TorqueModel final : public ConstraintSet {
         const ModelBranch& br = b.branch;
         const int nb = br.model.nv, n_slots = static_cast<int>(leg.contact_slots.size());
         const auto local = [&](int j) { return br.body_of(Model::body_of_joint(j)) - 1; };
-        const VecXd q_ref = br.restrict_configuration(ctx_.plan->q_ref[k]);
+        const VecXd q_ref = br.restrict_configuration(ctx_.plan->q_ref[c]);
         VecXd in(nb + 3 * n_slots);
         in.head(nb) = br.restrict_tangent(x_q);
         HessianInputs inputs{{0, 1, 2}, {}};
@@ -800,13 +860,13 @@ class TorqueModel final : public ConstraintSet {
               const VecX<T> x_b = z.head(nb);
               Data<T>& data = b.workspaces.get<T>();
               forward_kinematics(br.model, data,
-                                 chart_configuration<T>(br.model, q_ref, at_expansion_point<T>(ctx_, leg, k, x_b, local)));
+                                 chart_configuration<T>(br.model, q_ref, at_expansion_point<T>(ctx_, leg, c, x_b, local)));
               VecX<T> f = VecX<T>::Zero(n_f);
               for (int s = 0; s < n_slots; ++s) {
                 f.template segment<3>(3 * leg.contact_slots[static_cast<std::size_t>(s)]) = z.template segment<3>(nb + 3 * s);
               }
               VecX<T> tau = VecX<T>::Zero(ctx_.model->n_joints);
-              add_leg_torques<T>(ctx_, leg, k, data, [&](int body) { return br.body_of(body); },
+              add_leg_torques<T>(ctx_, leg, c, data, [&](int body) { return br.body_of(body); },
                                  [&](int j) { return x_b[6 + local(j)]; }, f, tau);
               return tau;
             },
@@ -819,8 +879,8 @@ class TorqueModel final : public ConstraintSet {
         for (int j = 0; j < H_leg.cols(); ++j)
           for (int i = 0; i < H_leg.rows(); ++i) H_in(full(i), full(j)) += H_leg(i, j);
       }
-      add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * k, MatXd(H_in.topLeftCorner(n_q, n_q)));
-      add_dense(H(ctx_.vars.contact_f, ctx_.vars.q), n_f * k, n_q * k, MatXd(H_in.bottomLeftCorner(n_f, n_q)));
+      add_lower(H(ctx_.vars.q, ctx_.vars.q), n_q * c, MatXd(H_in.topLeftCorner(n_q, n_q)));
+      add_dense(H(ctx_.vars.contact_f, ctx_.vars.q), n_f * k, n_q * c, MatXd(H_in.bottomLeftCorner(n_f, n_q)));
     }
   }
 
@@ -830,9 +890,9 @@ class TorqueModel final : public ConstraintSet {
   }
   void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
     std::size_t r = 0;
-    for (int k : knots_) {
-      const VecXd tau = torques(x, k);
-      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+    for (const Evaluation& e : evaluations_) {
+      const VecXd tau = torques(x, e);
+      for (; r < rows_.size() && rows_[r].at == e; ++r) {
         const Row& row = rows_[r];
         g[static_cast<long>(r)] = row.weight * tau[row.joint] - x[ctx_.vars.tau][static_cast<long>(r)];
       }
@@ -847,11 +907,12 @@ class TorqueModel final : public ConstraintSet {
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
     const double dt = ctx_.plan->dt;
     std::size_t r = 0;
-    for (int k : knots_) {
+    for (const Evaluation& e : evaluations_) {
+      const auto [k, c] = e;
       MatXd d_q, d_f;
       if (exact_at(k)) {
         const MatXd d_z = flight_jacobian(k, flight_inputs(x, k));
-        for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+        for (; r < rows_.size() && rows_[r].at == e; ++r) {
           const Row& row = rows_[r];
           const int rr = static_cast<int>(r);
           const double a = row.weight;
@@ -863,31 +924,31 @@ class TorqueModel final : public ConstraintSet {
         continue;
       }
       if (in_stance(k)) {
-        const VecXd x_q = x[ctx_.vars.q].segment(n_q * k, n_q);
+        const VecXd x_q = x[ctx_.vars.q].segment(n_q * c, n_q);
         const VecXd forces = x[ctx_.vars.contact_f].segment(n_f * k, n_f);
         VecXd tau;
         jet_jacobian(
             [&]<class T>(const VecX<T>& in) {
-              return leg_torques<T>(ctx_, legs_, k, in, forces.cast<T>(), workspaces_.get<T>());
+              return leg_torques<T>(ctx_, legs_, c, in, forces.cast<T>(), workspaces_.get<T>());
             },
             x_q, tau, d_q);
         // τ is linear in the forces: its force Jacobian is τ of unit forces.
         d_f.resize(tau.size(), n_f);
-        for (int c = 0; c < n_f; ++c) {
-          d_f.col(c) = leg_torques<double>(ctx_, legs_, k, x_q, VecXd(VecXd::Unit(n_f, c)), workspaces_.get<double>());
+        for (int i = 0; i < n_f; ++i) {
+          d_f.col(i) = leg_torques<double>(ctx_, legs_, c, x_q, VecXd(VecXd::Unit(n_f, i)), workspaces_.get<double>());
         }
       }
-      for (; r < rows_.size() && rows_[r].knot == k; ++r) {
+      for (; r < rows_.size() && rows_[r].at == e; ++r) {
         const Row& row = rows_[r];
         const int rr = static_cast<int>(r);
         const double a = row.weight;
         if (in_stance(k)) {
-          q.set_block(rr, n_q * k, MatXd(a * d_q.row(row.joint)));
+          q.set_block(rr, n_q * c, MatXd(a * d_q.row(row.joint)));
           f.set_block(rr, n_f * k, MatXd(a * d_f.row(row.joint)));
         }
         if (with_inertia()) {
           const auto [now, before] = acceleration_knots(k);
-          const Eigen::RowVectorXd d_vdot = a / dt * inertia_[static_cast<std::size_t>(k)].mass_rows.row(row.joint);
+          const Eigen::RowVectorXd d_vdot = a / dt * inertia_[static_cast<std::size_t>(c)].mass_rows.row(row.joint);
           v.set_block(rr, n_q * now, MatXd(d_vdot));
           v.set_block(rr, n_q * before, MatXd(-d_vdot));
         }
@@ -958,19 +1019,20 @@ class TorqueModel final : public ConstraintSet {
   /// The knots whose velocities form v̇ at knot k: (k, k − 1), and (1, 0) at knot 0.
   static std::pair<int, int> acceleration_knots(int k) { return k == 0 ? std::pair{1, 0} : std::pair{k, k - 1}; }
 
-  VecXd torques(const VariableValues& x, int k) const {
+  VecXd torques(const VariableValues& x, const Evaluation& e) const {
+    const auto [k, c] = e;
     const int n_q = nv(ctx_), n_f = nc3(ctx_);
     if (exact_at(k)) return flight_rows<double>(k, flight_inputs(x, k));
     VecXd tau = VecXd::Zero(ctx_.model->n_joints);
     if (in_stance(k)) {
-      tau = leg_torques<double>(ctx_, legs_, k, VecXd(x[ctx_.vars.q].segment(n_q * k, n_q)),
+      tau = leg_torques<double>(ctx_, legs_, c, VecXd(x[ctx_.vars.q].segment(n_q * c, n_q)),
                                 VecXd(x[ctx_.vars.contact_f].segment(n_f * k, n_f)), workspaces_.get<double>());
     }
     if (with_inertia()) {
       const auto [now, before] = acceleration_knots(k);
       const VecXd vdot = (x[ctx_.vars.v].segment(n_q * now, n_q) - x[ctx_.vars.v].segment(n_q * before, n_q)) /
                          ctx_.plan->dt;
-      tau += inertia_[static_cast<std::size_t>(k)].torques(vdot);
+      tau += inertia_[static_cast<std::size_t>(c)].torques(vdot);
     }
     return tau;
   }
@@ -978,7 +1040,7 @@ class TorqueModel final : public ConstraintSet {
   KdContext ctx_;
   std::vector<LegChain> legs_;
   std::vector<Row> rows_;   // sorted by knot
-  std::vector<int> knots_;  // distinct knots in order
+  std::vector<Evaluation> evaluations_;  // distinct evaluations in row order
   std::vector<ReferenceInertia> inertia_;  // per knot (all knots), or empty
   std::vector<int> leg_branch_;            // per leg: the index of its branch in branches_
   Workspaces workspaces_;
@@ -993,6 +1055,7 @@ class ActuatorLimits final : public ConstraintSet {
   struct Row {
     int pair;   ///< index of the torque variable (torque_pairs)
     int knot;
+    int speed_knot;  ///< the knot whose joint speed the envelope reads (TorquePair::configuration_knot)
     int joint;
     double a, b, c;  ///< the envelope row divided by s_j
   };
@@ -1027,7 +1090,7 @@ class ActuatorLimits final : public ConstraintSet {
   }
 
  private:
-  int speed_index(const Row& row) const { return nv(ctx_) * row.knot + 6 + row.joint; }
+  int speed_index(const Row& row) const { return nv(ctx_) * row.speed_knot + 6 + row.joint; }
   KdContext ctx_;
   std::vector<Row> rows_;
 };
@@ -1130,6 +1193,21 @@ std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, doubl
   return std::make_unique<FrictionPyramid>(ctx, std::move(pairs), mu);
 }
 
+std::unique_ptr<ConstraintSet> make_foot_pressure_margin(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                         double share) {
+  std::vector<FootPressureMargin::Row> rows;
+  for (int k = 0; k < ctx.plan->num_knots; ++k) {
+    const auto& stance = ctx.plan->stance[static_cast<std::size_t>(k)];
+    for (const LegChain& leg : legs) {
+      const std::vector<int>& foot = leg.contact_slots;
+      const bool planted = foot.size() > 1 && std::all_of(foot.begin(), foot.end(), [&](int i) { return stance[i]; });
+      if (!planted) continue;
+      for (int i : foot) rows.push_back({k, i, foot});
+    }
+  }
+  return std::make_unique<FootPressureMargin>(ctx, std::move(rows), share);
+}
+
 std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at) {
   Data<double> data(model);
   std::vector<ReferenceInertia> out;
@@ -1143,7 +1221,7 @@ std::vector<ReferenceInertia> reference_inertia(const Model& model, const Torque
 }
 
 std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, const std::vector<LegChain>& legs,
-                                     bool with_inertia) {
+                                     bool with_inertia, bool interval_starts) {
   std::vector<char> on_leg(static_cast<std::size_t>(model.n_joints), 0);
   for (const LegChain& leg : legs) {
     for (int j : leg.joints) on_leg[static_cast<std::size_t>(j)] = 1;
@@ -1154,7 +1232,11 @@ std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, c
     // Without inertia, flight knots and arms carry no approximate torque (zero contact forces, no contacts).
     if (!stance && !with_inertia) continue;
     for (int j = 0; j < model.n_joints; ++j) {
-      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j});
+      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j, k});
+    }
+    if (!interval_starts || !stance || k == 0) continue;
+    for (int j = 0; j < model.n_joints; ++j) {
+      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j, k - 1});
     }
   }
   return pairs;
@@ -1164,14 +1246,15 @@ std::unique_ptr<ConstraintSet> make_torque_model(const KdContext& ctx, const std
                                                  const std::vector<TorquePair>& pairs, const VecXd& torque_scale,
                                                  bool with_inertia) {
   std::vector<TorqueModel::Row> rows;
-  std::vector<int> knots;
+  std::vector<TorqueModel::Evaluation> evaluations;
   for (const TorquePair& p : pairs) {
-    if (knots.empty() || knots.back() != p.knot) knots.push_back(p.knot);
-    rows.push_back({p.knot, p.joint, 1 / torque_scale[p.joint]});
+    const TorqueModel::Evaluation at{p.knot, p.configuration_knot};
+    if (evaluations.empty() || !(evaluations.back() == at)) evaluations.push_back(at);
+    rows.push_back({at, p.joint, 1 / torque_scale[p.joint]});
   }
   std::vector<ReferenceInertia> inertia;
   if (with_inertia && ctx.plan->num_knots > 1) inertia = reference_inertia(*ctx.model, *ctx.linearisation);
-  return std::make_unique<TorqueModel>(ctx, legs, std::move(rows), std::move(knots), std::move(inertia));
+  return std::make_unique<TorqueModel>(ctx, legs, std::move(rows), std::move(evaluations), std::move(inertia));
 }
 
 std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const std::vector<TorquePair>& pairs,
@@ -1179,11 +1262,11 @@ std::unique_ptr<ConstraintSet> make_actuator_limits(const KdContext& ctx, const 
                                                      const VecXd& torque_scale) {
   std::vector<ActuatorLimits::Row> rows;
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const auto [k, j] = pairs[i];
+    const auto [k, j, c] = pairs[i];
     const double s = torque_scale[j];
-    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
+    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(c)][static_cast<std::size_t>(j)].rows) {
       // Speed rows (a = 0) are bounds on q̇, pure torque rows (b = 0) bounds on τ̃.
-      if (row.a != 0 && row.b != 0) rows.push_back({static_cast<int>(i), k, j, row.a, row.b / s, row.c / s});
+      if (row.a != 0 && row.b != 0) rows.push_back({static_cast<int>(i), k, c, j, row.a, row.b / s, row.c / s});
     }
   }
   return std::make_unique<ActuatorLimits>(ctx, std::move(rows));
@@ -1193,9 +1276,9 @@ void torque_variable_bounds(const std::vector<TorquePair>& pairs,
                             const std::vector<std::vector<LinearEnvelope>>& envelopes, const VecXd& torque_scale,
                             VariableSet& tau) {
   for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const auto [k, j] = pairs[i];
+    const auto [k, j, c] = pairs[i];
     const long p = static_cast<long>(i);
-    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)].rows) {
+    for (const LinearTorqueSpeedRow& row : envelopes[static_cast<std::size_t>(c)][static_cast<std::size_t>(j)].rows) {
       if (row.a == 0 || row.b != 0) continue;
       // a s τ̃ ≤ c: an upper bound for a > 0, a lower one for a < 0.
       const double limit = row.c / (row.a * torque_scale[j]);

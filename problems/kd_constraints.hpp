@@ -43,6 +43,10 @@ std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu);
+/// Per planted foot (all its points in stance) and knot: each point carries at least `share` of the foot's normal
+/// load, which keeps the centre of pressure off the foot's edges.
+std::unique_ptr<ConstraintSet> make_foot_pressure_margin(const KdContext& ctx, const std::vector<LegChain>& legs,
+                                                         double share);
 /// The inertial and bias part of the AAKD torque model at one knot, evaluated at the knot's linearisation point:
 /// [M(q̄) v̇ + h(q̄, v̄)] on the joint rows.
 struct ReferenceInertia {
@@ -54,9 +58,11 @@ struct ReferenceInertia {
 std::vector<ReferenceInertia> reference_inertia(const Model& model, const TorqueLinearisation& at);
 
 /// AAKD: the (knot, joint) pairs that carry an approximate torque, one torque variable each, knot-major. With
-/// inertia every joint at every knot; the paper's form (with_inertia = false): the leg joints at stance knots.
+/// inertia every joint at every knot; the paper's form (with_inertia = false): the leg joints at stance knots. With
+/// interval_starts, every stance knot k > 0 has a second pair per joint at the interval's start (configuration knot
+/// k − 1), after its own.
 std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, const std::vector<LegChain>& legs,
-                                     bool with_inertia);
+                                     bool with_inertia, bool interval_starts);
 /// AAKD: the torque variables τ̃ (in units of torque_scale, dim n, N·m) equal the approximate torque model, one
 /// equality row per pair. The paper's form (with_inertia = false): −Sⱼ Σ J_cᵀ f on the leg joints at stance
 /// knots. With inertia: plus M(q̄) v̇ + h(q̄, v̄) on every joint at every stance knot, and the exact flight_torques at

@@ -351,7 +351,7 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
       const double ground = spec.terrain.height_at(c_ref.x(), c_ref.y());
       if (p.stance[k][i]) {
         cp.lower[o + 2] = cp.upper[o + 2] = ground;  // on the surface
-        cf.lower[o + 2] = 0;
+        cf.lower[o + 2] = spec.min_normal_force_N;
         cf.upper[o + 2] = kMaxNormalForce_N;
       } else {
         cp.lower[o + 2] = ground;  // above the terrain (its height under the reference contact point)
@@ -420,7 +420,7 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
       torque_scale_[j] = standstill_torque_limit(
           actuators->linear_envelope(actuators->index_of(model.joint_names[j]), bus_voltage_V));
     }
-    torque_pairs_ = torque_pairs(model, plan_, legs_, spec.actuator_inertia);
+    torque_pairs_ = aakd::torque_pairs(model, plan_, legs_, spec.actuator_inertia, spec.interval_start_torques);
     VariableSet tau("tau", static_cast<int>(torque_pairs_.size()));
     torque_variable_bounds(torque_pairs_, envelopes, torque_scale_, tau);
     ids_.tau = nlp_.add_variables(std::move(tau));
@@ -434,6 +434,7 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   nlp_.add_constraint(make_integration(ctx));
   nlp_.add_constraint(make_stationary_contacts(ctx));
   nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
+  if (spec.foot_pressure_share > 0) nlp_.add_constraint(make_foot_pressure_margin(ctx, legs_, spec.foot_pressure_share));
   if (actuators) {
     nlp_.add_constraint(make_torque_model(ctx, legs_, torque_pairs_, torque_scale_, spec.actuator_inertia));
     nlp_.add_constraint(make_actuator_limits(ctx, torque_pairs_, envelopes, torque_scale_));

@@ -66,9 +66,13 @@ struct KdVariables {
 };
 
 /// A joint at a knot whose approximate torque AAKD bounds (kd_constraints.hpp, torque_pairs).
+/// Backward Euler applies knot k's force and acceleration over the whole interval (t_{k−1}, t_k], so a stance knot's
+/// torques can also be bounded at the interval's start: the configuration and velocity of knot k − 1. Without that,
+/// a push-off can end each interval in a stretched leg that carries its force cheaply (motion-spec.md).
 struct TorquePair {
-  int knot;
+  int knot;                ///< whose force and v̇ the torque carries
   int joint;
+  int configuration_knot;  ///< whose configuration and velocity: knot, or knot − 1 at an interval's start
 };
 
 /// Where the AAKD torque model is linearised, per knot: the leg Jacobians in hip yaw, hip ab/ad and ankle, and the
@@ -111,6 +115,9 @@ class KdProblem {
   Trajectory to_trajectory(const Eigen::VectorXd& x, const TrajectoryMetadata& metadata) const;
 
   const TorqueLinearisation& linearisation() const { return linearisation_; }
+  /// AAKD: what each torque variable stands for, and each joint's unit of them (N·m); empty for KD.
+  const std::vector<TorquePair>& torque_pairs() const { return torque_pairs_; }
+  const VecXd& torque_scale() const { return torque_scale_; }
 
   /// Sets the initial point to x with the torque variables (AAKD) at the torque model's value there.
   void start_from(const VecXd& x);

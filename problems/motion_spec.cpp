@@ -74,6 +74,18 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   else if (planner == "aakd") spec.planner = PlannerKind::AAKD;
   else throw InputError(root.where("planner") + "expected 'kd' or 'aakd', got '" + planner + "'");
   spec.actuator_inertia = root.get("actuator_inertia", spec.actuator_inertia);
+  spec.interval_start_torques = root.get("interval_start_torques", spec.interval_start_torques);
+  spec.foot_pressure_share = root.get("foot_pressure_share", spec.foot_pressure_share);
+  spec.min_normal_force_N = root.get("min_normal_force_N", spec.min_normal_force_N);
+  if (!(spec.min_normal_force_N >= 0)) {
+    throw InputError(root.where("min_normal_force_N") + "expected a force >= 0 N, got " +
+                     std::to_string(spec.min_normal_force_N));
+  }
+  // A foot has a toe and a heel: each can keep at most half of its load.
+  if (!(spec.foot_pressure_share >= 0 && spec.foot_pressure_share < 0.5)) {
+    throw InputError(root.where("foot_pressure_share") + "expected a share in [0, 0.5), got " +
+                     std::to_string(spec.foot_pressure_share));
+  }
   spec.knot_dt_s = positive(root, "knot_dt_s", spec.knot_dt_s);
   if (spec.knot_dt_s < kMinKnotDt_s || spec.knot_dt_s > kMaxKnotDt_s) {
     throw InputError(root.where("knot_dt_s") + "expected a knot spacing in [0.005, 0.1] s");

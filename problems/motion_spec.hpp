@@ -64,6 +64,8 @@ struct MotionSpec {
   /// the paper's −SᵀJᵀf at stance knots, uses the exact M(q) v̇ + h(q, v) at flight knots, and bounds every joint at
   /// every knot (docs/motion-spec.md); false is the paper's formulation.
   bool actuator_inertia = true;
+  /// AAKD: bound each stance knot's torques at the start of its interval too (TorquePair).
+  bool interval_start_torques = false;
   double knot_dt_s = 0.025;                ///< knot spacing (s)
   std::vector<PhaseSpec> phases;
 
@@ -83,6 +85,12 @@ struct MotionSpec {
 
   Terrain terrain;
   double friction_margin = 1.0 / 1.41421356237;  ///< planner μ = terrain μ × margin (inscribed pyramid)
+  /// Each point of a planted foot carries at least this share of the foot's normal load (0: off): the centre of
+  /// pressure stays that far (as a fraction of the foot's length) inside its toe and heel.
+  double foot_pressure_share = 0;
+  /// N, the least normal force of every stance point: a plan that unloads its feet (a crouch in free fall) leaves
+  /// the robot's feet free to lift or rock at the first tracking error.
+  double min_normal_force_N = 0;
   double planning_bus_voltage_V = 0;       ///< bus voltage for the AAKD envelope; 0 = the battery's open circuit
   /// AAKD plans each joint within this fraction of its envelope torque at every speed, in (0, 1]: headroom for the
   /// controller's feedback (a plan on the envelope leaves none); `aakd validate` still judges the full envelope.

@@ -57,8 +57,12 @@ int plan_force_knot(const Trajectory& plan, double t) {
   return t > plan.time[k] && k + 1 < plan.samples() ? k + 1 : k;
 }
 
+double takeoff_pushoff_start_s(const LandingControllerSettings& settings, double takeoff_end_s) {
+  return takeoff_end_s - settings.takeoff_pushoff_lead_s;
+}
+
 double takeoff_base_weight(const LandingControllerSettings& settings, double takeoff_end_s, double t) {
-  const double start_s = takeoff_end_s - settings.takeoff_pushoff_lead_s;
+  const double start_s = takeoff_pushoff_start_s(settings, takeoff_end_s);
   const double s = settings.takeoff_pushoff_ramp_s > 0
                        ? std::clamp((t - start_s) / settings.takeoff_pushoff_ramp_s, 0.0, 1.0)
                        : (t >= start_s ? 1.0 : 0.0);
@@ -220,6 +224,15 @@ void LandingController::takeoff(double t, std::span<JointCommand> commands) {
   cmd.comdot_W_des = sample_.com_v_W.size() == 3 ? Vec3d(sample_.com_v_W) : Vec3d::Zero();
   cmd.comddot_W_des.setZero();
   cmd.track_centroidal = false;
+  const bool pushoff = t >= takeoff_pushoff_start_s(settings_, takeoff_end_s_);
+  if (pushoff && settings_.takeoff_pushoff_momentum && sample_.h_G.size() == 6 && plan_->hdot_G.size() > 0) {
+    centroidal_momentum_matrix(model_, data_, q_);
+    const Eigen::LDLT<Mat3d> inertia = data_.I_G.topLeftCorner<3, 3>().ldlt();
+    cmd.track_orientation = false;
+    cmd.track_centroidal = true;
+    cmd.centroidal_omega_W_des = inertia.solve(Vec3d(sample_.h_G.head<3>()));
+    cmd.centroidal_omegadot_W_des = inertia.solve(Vec3d(plan_->hdot_G.row(force_knot).head<3>().transpose()));
+  }
   cmd.track_posture = true;
   cmd.q_joint_des = sample_.q.tail(n);
   cmd.qd_joint_des = sample_.v.size() > 0 ? VecXd(sample_.v.tail(n)) : VecXd::Zero(n);

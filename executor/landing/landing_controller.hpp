@@ -96,7 +96,18 @@ struct LandingControllerSettings {
   double takeoff_pushoff_lead_s = 0.1;
   double takeoff_pushoff_ramp_s = 0.025;
   double takeoff_pushoff_weight = 0.3;  ///< on δ_fb in (m/s², rad/s²)², against W_rf = 1 on N²
+  /// Over the same push-off the first task tracks the plan's centroidal angular momentum (the average angular
+  /// velocity I_CM⁻¹ k, its rate I_CM⁻¹ k̇ of the force knot fed forward) in place of the torso's orientation: what
+  /// the flight rotates with is the momentum the feet leave the robot with, which the orientation task gave up to
+  /// hold the torso on the plan (front flip k_y at liftoff 9.54 → 9.82 of 11.6 N·m·s). Campaigns (50 trials, seeds
+  /// 0–49 · 100–149, same plans): spin 90 · 94 → 98 · 96 %, forward jump AAKD 98 · 98 → 100 · 100, KD 100 · 98 →
+  /// 100 · 100, lateral jump AAKD and KD 100 · 100 → 96 · 98 (docs/landing.md).
+  bool takeoff_pushoff_momentum = true;
 };
+
+/// Plan time at which the push-off begins for a plan whose takeoff ends (liftoff) at takeoff_end_s
+/// (LandingControllerSettings::takeoff_pushoff_lead_s).
+double takeoff_pushoff_start_s(const LandingControllerSettings& settings, double takeoff_end_s);
 
 /// The takeoff WBIC's W_fb at plan time t for a plan whose takeoff ends (liftoff) at takeoff_end_s
 /// (LandingControllerSettings::takeoff_pushoff_lead_s).
@@ -165,6 +176,8 @@ class LandingController : public Controller {
   const VecXd& q_estimate() const { return q_; }
   const VecXd& v_estimate() const { return v_; }
   const StateEstimator& estimator() const { return estimator_; }
+  /// The WBIC's tasks and references of the last tick that ran it.
+  const WbicCommand& wbic_command() const { return wbic_cmd_; }
 
  private:
   void takeoff(double t, std::span<JointCommand> commands);

@@ -45,7 +45,6 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
   SensorReadings readings;
   ExecutionOutcome out;
   out.peak_torque_ratio.assign(model.n_joints, 0.0);
-  out.nominal_height_m = nominal_standing_height(model, target, sim.config().terrain.ground_height);
 
   sensors.record(sim);
   sensors.read(readings);
@@ -105,6 +104,9 @@ ExecutionOutcome run_sim_execution(Simulator& sim, SensorModel& sensors, Landing
   out.final_roll_rad = rpy.x();
   out.final_pitch_rad = rpy.y();
   out.base_height_m = sim.q()[2];
+  // Standing on whatever surface is under the robot then (the back flip lands on the floor beside its platform).
+  out.nominal_height_m =
+      nominal_standing_height(model, target, sim.config().terrain.height_at(sim.q()[0], sim.q()[1]));
   out.events = controller.events();
   out.timings = controller.timings();
 

@@ -118,8 +118,8 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
     z_.segment<3>(row) = -rel_velocity_W_[i];
     R_.block<3, 3>(row, row) = R_velocity;
     row += 3;
-    H_(row, 6 + 3 * i + 2) = 1;  // the point is on the ground
-    z_[row] = settings_.ground_height_m;
+    H_(row, 6 + 3 * i + 2) = 1;  // the point is on the surface under it (piecewise flat: no slope term)
+    z_[row] = settings_.terrain.height_at(x_[6 + 3 * i], x_[6 + 3 * i + 1]);
     R_(row, row) = std::pow(settings_.height_noise_m, 2);
     row += 1;
   }

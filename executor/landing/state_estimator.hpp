@@ -25,6 +25,7 @@
 
 #include "executor/controller.hpp"
 #include "models/dynamics.hpp"
+#include "models/terrain.hpp"
 
 namespace aakd {
 
@@ -38,7 +39,8 @@ struct StateEstimatorSettings {
   double height_noise_m = 0.005;              ///< point-on-the-ground measurement (m)
   double initial_position_std_m = 0.05;
   double initial_velocity_std_mps = 0.5;
-  double ground_height_m = 0.0;
+  /// The surfaces a stance point stands on: its height measurement is the terrain's height under its estimate.
+  Terrain terrain;
   /// χ²(3) bound on a point's velocity innovation yᵀS⁻¹y above which its no-slip rows are skipped (16.27: p = 0.999).
   double velocity_gate_chi2 = 16.27;
   /// Ticks a point may be rejected in a row before it is accepted regardless (20 ms at 500 Hz; longer than the

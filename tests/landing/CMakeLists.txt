@@ -11,3 +11,8 @@ aakd_test(test_shipped_landing SOURCES test_shipped_landing.cpp LIBS nlohmann_js
 if(TARGET test_shipped_landing AND TARGET aakd)
   add_dependencies(test_shipped_landing aakd)
 endif()
+aakd_test(test_execute_terrain SOURCES test_execute_terrain.cpp LIBS aakd_executor nlohmann_json::nlohmann_json
+          LABELS e2e)
+if(TARGET test_execute_terrain AND TARGET aakd)
+  add_dependencies(test_execute_terrain aakd)
+endif()

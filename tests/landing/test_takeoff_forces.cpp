@@ -1,12 +1,16 @@
 // The takeoff reads the plan's contact forces as the planner's backward-Euler knots define them: knot k's force acts
 // over (t_{k−1}, t_k], so a tick just after a knot takes the next knot's force, not an interpolation that reaches it
 // half a knot late. Over the push-off the takeoff WBIC's base-acceleration weight falls so that the QP leaves those
-// forces where the plan put them; in the crouch it stays high, where the CoM feedback acts through them.
+// forces where the plan put them; in the crouch it stays high, where the CoM feedback acts through them. Over the
+// push-off the first task is the plan's centroidal angular momentum instead of the torso's orientation.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "executor/landing/landing_controller.hpp"
+#include "executor/sim/sensors.hpp"
+#include "executor/sim/simulator.hpp"
+#include "landing_test_models.hpp"
 
 namespace aakd {
 namespace {
@@ -41,6 +45,73 @@ TEST(TakeoffForces, BaseWeightFallsOnlyOverThePushOff) {
               std::sqrt(crouch * push_off), 1e-9);  // geometric ramp
   EXPECT_NEAR(takeoff_base_weight(settings, kLiftoff_s, start_s + settings.takeoff_pushoff_ramp_s), push_off, 1e-9);
   EXPECT_DOUBLE_EQ(takeoff_base_weight(settings, kLiftoff_s, kLiftoff_s + 0.03), push_off);  // feet still down
+}
+
+/// A standing plan in the crouched posture: takeoff over [0, 0.2] s, then flight; its centroidal k_y ramps up over
+/// the last stance knots as a flip's would.
+struct MomentumPlan {
+  static constexpr double kKnot_s = 0.025;
+  static constexpr int kStanceKnots = 9, kKnots = 12;  // knots 0..8 stance (liftoff at 0.2 s), 9..11 flight
+  const Model& model = testing::landing_humanoid();
+  const VecXd q0 = testing::crouched_configuration(model, 0);
+  Trajectory plan = testing::still_plan(model, q0, kKnots, kStanceKnots, kKnot_s);
+
+  MomentumPlan() {
+    for (int k = kStanceKnots - 3; k < kKnots; ++k) {  // k_y 0 → 6 N·m·s over the last three stance knots
+      const int ramp = std::min(k, kStanceKnots - 1) - (kStanceKnots - 4);
+      plan.h_G(k, 1) = 2.0 * ramp;
+      if (k < kStanceKnots) plan.hdot_G(k, 1) = 2.0 / kKnot_s;
+    }
+  }
+};
+
+/// The controller's WBIC command at plan time t (one tick from a standing start at t = 0).
+WbicCommand takeoff_command(const MomentumPlan& p, double t, const LandingControllerSettings& settings,
+                            VecXd* q_estimate = nullptr) {
+  Simulator sim(p.model, testing::landing_humanoid_actuators(), SimConfig{});
+  sim.reset(p.q0, VecXd::Zero(p.model.nv));
+  SensorModel sensors(p.model, SimConfig{}.sensors, SimConfig{}.time_step_s, 1);
+  SensorReadings readings;
+  sensors.record(sim);
+  sensors.read(readings);
+  LandingController controller(p.model, &p.plan, landing_target_of(p.plan), p.q0.head<3>(), Vec3d::Zero(), settings);
+  std::vector<JointCommand> commands(static_cast<size_t>(p.model.n_joints));
+  controller.start(readings);
+  readings.time_s = t;
+  controller.update(readings, commands);
+  EXPECT_EQ(controller.phase(), ExecutionPhase::Takeoff);
+  if (q_estimate != nullptr) *q_estimate = controller.q_estimate();
+  return controller.wbic_command();
+}
+
+TEST(TakeoffMomentum, PushOffTracksThePlansCentroidalMomentum) {
+  const MomentumPlan p;
+  const LandingControllerSettings settings;
+  const double liftoff_s = (MomentumPlan::kStanceKnots - 1) * MomentumPlan::kKnot_s;
+  const double start_s = takeoff_pushoff_start_s(settings, liftoff_s);
+  // In the crouch: the torso's orientation, no momentum task.
+  const WbicCommand crouch = takeoff_command(p, 0.5 * start_s, settings);
+  EXPECT_TRUE(crouch.track_orientation);
+  EXPECT_FALSE(crouch.track_centroidal);
+  // In the push-off, halfway through the last knot: ω̄ = I_CM⁻¹ k(t) with k interpolated (5 N·m·s), its rate the
+  // force knot's I_CM⁻¹ k̇ (80 N·m), at the controller's estimate of q.
+  const double t = liftoff_s - 0.5 * MomentumPlan::kKnot_s;
+  ASSERT_GT(t, start_s);
+  VecXd q;
+  const WbicCommand push = takeoff_command(p, t, settings, &q);
+  EXPECT_FALSE(push.track_orientation);
+  ASSERT_TRUE(push.track_centroidal);
+  Data<double> data(p.model);
+  centroidal_momentum_matrix(p.model, data, q);
+  const Mat3d I = data.I_G.topLeftCorner<3, 3>();
+  EXPECT_LT((I * push.centroidal_omega_W_des - Vec3d(0, 5, 0)).norm(), 1e-9);
+  EXPECT_LT((I * push.centroidal_omegadot_W_des - Vec3d(0, 2.0 / MomentumPlan::kKnot_s, 0)).norm(), 1e-9);
+  // Turned off, the push-off keeps the orientation task.
+  LandingControllerSettings off = settings;
+  off.takeoff_pushoff_momentum = false;
+  const WbicCommand kept = takeoff_command(p, t, off);
+  EXPECT_TRUE(kept.track_orientation);
+  EXPECT_FALSE(kept.track_centroidal);
 }
 
 }  // namespace

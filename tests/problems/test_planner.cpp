@@ -26,7 +26,10 @@ const std::filesystem::path kMotions = kSource / "problems/motions";
 const std::filesystem::path kRobot = kSource / "models/robots/mit_humanoid.urdf";
 
 /// A short flip (3 stance + 2 flight knot intervals) keeps the finite-difference check to a few seconds.
-MotionSpec short_spec(const std::string& planner) {
+/// "aakd+" is AAKD with the optional terms on: interval-start torques and the feet's pressure margin.
+MotionSpec short_spec(const std::string& variant) {
+  const bool extras = variant == "aakd+";
+  const std::string planner = extras ? "aakd" : variant;
   std::string text = read_text_file(kMotions / "frontflip.yaml");
   auto replace = [&](const std::string& from, const std::string& to) {
     const auto at = text.find(from);
@@ -36,8 +39,18 @@ MotionSpec short_spec(const std::string& planner) {
   replace("duration_s: 0.35", "duration_s: 0.075");
   replace("duration_s: 0.45", "duration_s: 0.05");
   replace("planner: aakd", "planner: " + planner);
+  if (extras) replace("knot_dt_s:", "interval_start_torques: true\nfoot_pressure_share: 0.2\nknot_dt_s:");
   return parse_motion_spec(text, "short_flip.yaml", kMotions);
 }
+
+/// The short flip's AAKD problem with the optional terms on ("aakd+"), with what it is built from.
+struct ShortAakdProblem {
+  const Model model = load_model(kRobot);
+  const ActuatorSet set = load_actuator_file(default_actuator_file(kRobot));
+  const JointActuatorModel actuators{set};
+  const MotionSpec spec = short_spec("aakd+");
+  KdProblem problem{model, spec, &actuators, set.battery.open_circuit_voltage_V};
+};
 
 class Formulation : public ::testing::TestWithParam<std::string> {};
 
@@ -48,23 +61,97 @@ TEST_P(Formulation, EveryTermMatchesFiniteDifferences) {
   const MotionSpec spec = short_spec(GetParam());
   KdProblem problem(model, spec, spec.planner == PlannerKind::AAKD ? &actuators : nullptr,
                     set.battery.open_circuit_voltage_V);
+  if (GetParam() == "aakd+") {
+    const auto& pairs = problem.torque_pairs();
+    ASSERT_TRUE(std::any_of(pairs.begin(), pairs.end(), [](const TorquePair& p) { return p.configuration_knot != p.knot; }));
+    const auto& terms = problem.nlp().constraints();
+    ASSERT_TRUE(std::any_of(terms.begin(), terms.end(), [](const auto& c) { return c->name() == "foot_pressure_margin"; }));
+  }
   // A random point near the reference: derivatives must hold everywhere, not only at the initial guess.
   std::mt19937 rng(3);
   std::normal_distribution<double> noise(0, 0.05);
   VecXd x = problem.nlp().initial_point();
   for (int i = 0; i < x.size(); ++i) x[i] += noise(rng) * (1 + 0.01 * std::abs(x[i]));
   const auto reports = check_derivatives(problem.nlp(), x);
-  EXPECT_GE(reports.size(), GetParam() == "aakd" ? 7u : 6u);
+  EXPECT_GE(reports.size(), GetParam() == "kd" ? 6u : GetParam() == "aakd" ? 7u : 8u);
   int hessians_checked = 0;
   for (const DerivativeReport& r : reports) {
     EXPECT_TRUE(r.passed()) << r.summary();
     if (r.derivative == "hessian" && r.entries_checked > 0) ++hessians_checked;
   }
   // Exact Hessians: centroidal dynamics, kinematic agreement, integration, the cost (and AAKD's actuator limits).
-  EXPECT_GE(hessians_checked, GetParam() == "aakd" ? 5 : 4);
+  EXPECT_GE(hessians_checked, GetParam() == "kd" ? 4 : 5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd"));
+INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd", "aakd+"),
+                         [](const auto& info) { return info.param == "aakd+" ? std::string("aakd_extras") : info.param; });
+
+TEST(Formulation, IntervalStartTorquesAreTheExactTorquesAtTheKnotBefore) {
+  // Backward Euler applies knot k's force and v̇ over (t_{k−1}, t_k]: the interval-start rows carry the torques of that
+  // force and v̇ at knot k − 1's configuration and velocity. At the linearisation point (the reference) the AAKD model
+  // is exact, so they equal the exact inverse dynamics there, joint by joint.
+  ShortAakdProblem p;
+  const Model& model = p.model;
+  KdProblem& problem = p.problem;
+  const VecXd x = problem.nlp().initial_point();  // τ̃ at the torque model's value (start_from)
+  const Trajectory t = problem.to_trajectory(x, metadata_for(model, TrajectoryKind::Plan));
+  const VecXd tau = x.segment(problem.nlp().variable_offset(problem.ids().tau), problem.ids().tau.size);
+  Data<double> data(model);
+  int checked = 0;
+  for (std::size_t p = 0; p < problem.torque_pairs().size(); ++p) {
+    const auto [k, j, c] = problem.torque_pairs()[p];
+    if (c == k) continue;
+    ASSERT_EQ(c, k - 1);
+    const VecXd exact = inverse_dynamics_with_contacts(model, data, t.q.row(c).transpose(), t.v.row(c).transpose(),
+                                                       t.vdot.row(k).transpose(), problem.knots().contacts,
+                                                       t.contact_f_W.row(k).transpose());
+    EXPECT_NEAR(tau[static_cast<long>(p)] * problem.torque_scale()[j], exact[6 + j], 1e-8)
+        << model.joint_names[j] << " at knot " << k;
+    ++checked;
+  }
+  int stance_knots = 0;  // after knot 0, which has no interval
+  for (int k = 1; k < problem.knots().num_knots; ++k) {
+    const auto& s = problem.knots().stance[static_cast<std::size_t>(k)];
+    stance_knots += std::any_of(s.begin(), s.end(), [](char c) { return c != 0; });
+  }
+  EXPECT_GT(stance_knots, 0);
+  EXPECT_EQ(checked, stance_knots * model.n_joints);
+}
+
+TEST(Formulation, FootPressureMarginKeepsEachPointsShareOfItsFoot) {
+  // f_z,i − α Σ_foot f_z ≥ 0: a foot standing on its heel alone violates its toe's row by α × the load; an even split
+  // clears both rows by (½ − α) × the load.
+  ShortAakdProblem p;
+  const Model& model = p.model;
+  KdProblem& problem = p.problem;
+  const Problem& nlp = problem.nlp();
+  const auto& terms = nlp.constraints();
+  const auto it = std::find_if(terms.begin(), terms.end(), [](const auto& c) { return c->name() == "foot_pressure_margin"; });
+  ASSERT_NE(it, terms.end());
+  const ConstraintSet& margin = **it;
+  const int nc = static_cast<int>(problem.knots().contacts.size());
+  const int f0 = nlp.variable_offset(problem.ids().contact_f);
+  const auto rows_with = [&](double heel_N, double toe_N) {
+    VecXd x = nlp.initial_point();
+    for (int k = 0; k < problem.knots().num_knots; ++k) {
+      for (int i = 0; i < nc; ++i) {
+        const std::string& name = model.contacts[problem.knots().contacts[i]].name;
+        x[f0 + 3 * (nc * k + i) + 2] = name.find("heel") != std::string::npos ? heel_N : toe_N;
+      }
+    }
+    VecXd g(margin.num_rows());
+    margin.values(nlp.view(x.data()), g);
+    return g;
+  };
+  constexpr double kShare = 0.2, kLoad_N = 300;
+  ASSERT_GT(margin.num_rows(), 0);
+  EXPECT_EQ(margin.num_rows() % 2, 0);                      // two rows (toe, heel) per planted foot and knot
+  const VecXd heel_only = rows_with(kLoad_N, 0);
+  EXPECT_NEAR(heel_only.minCoeff(), -kShare * kLoad_N, 1e-9);  // the toe's rows
+  EXPECT_NEAR(heel_only.maxCoeff(), (1 - kShare) * kLoad_N, 1e-9);
+  const VecXd even = rows_with(kLoad_N / 2, kLoad_N / 2);
+  EXPECT_NEAR(even.minCoeff(), (0.5 - kShare) * kLoad_N, 1e-9);
+}
 
 TEST(Formulation, LinearisedTorquesEqualExactContactTorquesAtTheReference) {
   // At the linearisation point the paper's approximation is exactly −Jᵀf of the leg joints.
@@ -277,6 +364,8 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
   expect_spec_error("solver: {", "solver: {limited_memory_history: 0, ", {"limited_memory_history", "positive"});
   expect_spec_error("friction: 0.8", "friction: 0.8\nplanning_torque_fraction: 1.2",
                     {"bad.yaml:", "planning_torque_fraction", "fraction in (0, 1]"});
+  expect_spec_error("friction: 0.8", "friction: 0.8\nfoot_pressure_share: 0.5",
+                    {"bad.yaml:", "foot_pressure_share", "share in [0, 0.5)"});
 }
 
 }  // namespace

@@ -1,0 +1,31 @@
+#include "cli/plan_world.hpp"
+
+#include <filesystem>
+
+#include "models/error.hpp"
+#include "models/yaml.hpp"
+#include "problems/motion_spec.hpp"
+
+namespace aakd {
+
+SimConfig sim_config_for_plan(const Trajectory& plan, const std::string& plan_path, const std::string& config_path) {
+  SimConfig config;
+  bool terrain_given = false;
+  if (!config_path.empty()) {
+    const YamlFile file = load_yaml_file(config_path);
+    terrain_given = YamlMap(file.root, file.path, "").has("terrain");
+    config = load_sim_config(config_path);
+  }
+  const std::string& spec_yaml = plan.metadata.motion_spec_yaml;
+  if (terrain_given || spec_yaml.empty()) return config;
+  const std::filesystem::path dir = std::filesystem::path(plan_path).parent_path();
+  try {
+    config.terrain = parse_motion_spec(spec_yaml, plan_path + " (its motion spec)", dir).terrain;
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (the terrain to simulate comes from the plan's motion spec; pass "
+                     "--config with a terrain: section to simulate another)");
+  }
+  return config;
+}
+
+}  // namespace aakd
