@@ -54,15 +54,23 @@ void BM_WbicTick(benchmark::State& state) {
   cmd.track_centroidal = true;
   cmd.centroidal_omega_W_des = Vec3d(0, 0.3, 0);
   cmd.q_joint_des = q.tail(model.n_joints);
-  int failures = 0;
+  // Argument 1: the legs' torques bounded in the QP (the landing controller's default), at the rated torques.
+  if (state.range(0) == 1) {
+    cmd.tau_max.resize(model.n_joints);
+    for (int j = 0; j < model.n_joints; ++j) cmd.tau_max[j] = model.limits[j].effort;
+    cmd.tau_min = -cmd.tau_max;
+  }
+  int failures = 0, bounded = 0;
   for (auto _ : state) {
     const WbicOutput& out = wbic.compute(q, v, cmd);
     failures += out.solved() ? 0 : 1;
+    bounded += out.torque_bounded ? 1 : 0;
     benchmark::DoNotOptimize(out.tau_ff.data());
   }
   state.counters["qp_failures"] = failures;
+  state.counters["torque_bounded"] = benchmark::Counter(bounded, benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_WbicTick)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WbicTick)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_LandingMpcSolve(benchmark::State& state) {
   const Model& model = humanoid();

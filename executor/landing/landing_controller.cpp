@@ -1,5 +1,7 @@
 #include "executor/landing/landing_controller.hpp"
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -18,6 +20,8 @@ using Clock = std::chrono::steady_clock;
 
 /// The torque the drivers can command: the gearbox output, friction acting after it (as in the simulator).
 constexpr EnvelopeOptions kDriverEnvelope{.friction = false};
+/// The request bound of a joint without a rating (URDF effort 0): none.
+constexpr double kUnboundedTorque_Nm = std::numeric_limits<double>::infinity();
 
 double elapsed_us(Clock::time_point since) {
   return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
@@ -156,6 +160,7 @@ void LandingController::update(const SensorReadings& readings, std::span<JointCo
   v_ = estimator_.v();
   if (state_source_) state_source_(q_, v_);
 
+  update_request_bounds(readings);
   switch (phase) {
     case ExecutionPhase::Takeoff: takeoff(t, commands); break;
     case ExecutionPhase::Flight: flight(t, commands); break;
@@ -171,8 +176,11 @@ void LandingController::set_actuators(const ActuatorSet& actuators) {
   for (const std::string& joint : model_.joint_names) actuator_of_joint_.push_back(actuators_->index_of(joint));
 }
 
-void LandingController::limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const {
-  for (int j = 0; j < model_.n_joints; ++j) {
+void LandingController::update_request_bounds(const SensorReadings& readings) {
+  const int n = model_.n_joints;
+  request_min_.setConstant(n, -kUnboundedTorque_Nm);
+  request_max_.setConstant(n, kUnboundedTorque_Nm);
+  for (int j = 0; j < n; ++j) {
     const double effort = model_.limits[j].effort;
     if (!(effort > 0)) continue;
     double lo = -effort, hi = effort;
@@ -190,9 +198,17 @@ void LandingController::limit_requests(const SensorReadings& readings, std::span
     lo += margin;
     hi -= margin;
     if (lo > hi) lo = hi = 0.5 * (lo + hi);
+    request_min_[j] = lo;
+    request_max_[j] = hi;
+  }
+}
+
+void LandingController::limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const {
+  for (int j = 0; j < model_.n_joints; ++j) {
+    if (!(model_.limits[j].effort > 0)) continue;
     JointCommand& c = commands[static_cast<size_t>(j)];
     const double request = driver_torque(c, readings.q_joint[j], readings.qd_joint[j]);
-    c.tau_ff += std::clamp(request, lo, hi) - request;
+    c.tau_ff += std::clamp(request, request_min_[j], request_max_[j]) - request;
   }
 }
 
@@ -395,6 +411,14 @@ void LandingController::send_wbic(std::span<JointCommand> commands) {
   wbic_.settings().gains = in_takeoff ? settings_.wbic.gains : settings_.landing_gains;
   wbic_.settings().weight_floating_base = in_takeoff ? takeoff_base_weight(settings_, takeoff_end_s_, last_time_s_)
                                                      : settings_.wbic.weight_floating_base;
+  // The QP keeps the stance legs' feed-forward inside what the drivers will give (their PD comes on top).
+  if (settings_.torque_bounds_in_wbic) {
+    wbic_cmd_.tau_min = request_min_;
+    wbic_cmd_.tau_max = request_max_;
+  } else {
+    wbic_cmd_.tau_min.resize(0);
+    wbic_cmd_.tau_max.resize(0);
+  }
   const auto start = Clock::now();
   const WbicOutput& out = wbic_.compute(q_, v_, wbic_cmd_);
   timings_.wbic_us.push_back(elapsed_us(start));

@@ -103,6 +103,9 @@ struct LandingControllerSettings {
   /// 0–49 · 100–149, same plans): spin 90 · 94 → 98 · 96 %, forward jump AAKD 98 · 98 → 100 · 100, KD 100 · 98 →
   /// 100 · 100, lateral jump AAKD and KD 100 · 100 → 96 · 98 (docs/landing.md).
   bool takeoff_pushoff_momentum = true;
+  /// The WBIC's QP keeps the stance legs' torques inside the drivers' envelope (WbicCommand::tau_min, tau_max),
+  /// moving forces and base acceleration to do so, instead of the drivers clipping each joint alone.
+  bool torque_bounds_in_wbic = true;
 };
 
 /// Plan time at which the push-off begins for a plan whose takeoff ends (liftoff) at takeoff_end_s
@@ -189,6 +192,8 @@ class LandingController : public Controller {
   /// (forward jump: the shoulders' PD asked 235 % of the envelope tracking the plan's arm swing reversal of
   /// −12.5 → +9 rad/s in 30 ms after liftoff).
   void limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const;
+  /// request_min_, request_max_ at these readings (limit_requests' bounds, also the WBIC's torque bounds).
+  void update_request_bounds(const SensorReadings& readings);
   void update_support();
   void solve_mpc(double t);
   void send_wbic(std::span<JointCommand> commands);
@@ -209,6 +214,7 @@ class LandingController : public Controller {
   Data<double> data_;
   FootPlacement placement_;
   VecXd placed_joints_;  ///< the flight's leg placement (warm start of the next tick)
+  VecXd request_min_, request_max_;    ///< N·m, per joint: what a driver request may be this tick
   VecXd placed_before_, placed_rate_;  ///< the last tick's placement; the placement's rate (rad/s)
   double last_flight_s_ = -1;          ///< plan time of the last flight tick
   Vec3d p_guess_, v_guess_;

@@ -27,7 +27,7 @@ Wbic::Wbic(const Model& model, WbicSettings settings)
       llt_(model.nv),
       I_nv_(MatXd::Identity(model.nv, model.nv)),
       qp_(kFloatingBase + 3 * static_cast<int>(model.foot_contacts().size()), kFloatingBase,
-          kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size())),
+          kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size()) + model.n_joints),
       qp_problem_(kFloatingBase, kFloatingBase, 0),
       max_contacts_(static_cast<int>(model.foot_contacts().size())) {
   tasks_.resize(kMaxTasks);
@@ -162,8 +162,21 @@ void Wbic::acceleration_stage(const VecXd& v) {
 }
 
 void Wbic::solve_qp(const WbicCommand& cmd) {
+  const int nc = static_cast<int>(cmd.contacts.size()), n = model_.n_joints;
+  // Joints a contact force acts on (non-zero column of J_c): only their torques can the QP's δ_f move.
+  torque_rows_.clear();
+  const bool bounded = nc > 0 && cmd.tau_min.size() == n && cmd.tau_max.size() == n;
+  for (int j = 0; bounded && j < n; ++j) {
+    if (J_c_.col(kFloatingBase + j).cwiseAbs().maxCoeff() > 0) torque_rows_.push_back(j);
+  }
+  out_.torque_bounded = !torque_rows_.empty() && solve_qp_rows(cmd, true);
+  if (!out_.torque_bounded) solve_qp_rows(cmd, false);
+}
+
+bool Wbic::solve_qp_rows(const WbicCommand& cmd, bool with_torque_rows) {
   const int nc = static_cast<int>(cmd.contacts.size());
-  const int nz = kFloatingBase + 3 * nc, m_in = kFrictionRowsPerContact * nc;
+  const int m_tau = with_torque_rows ? static_cast<int>(torque_rows_.size()) : 0;
+  const int nz = kFloatingBase + 3 * nc, m_in = kFrictionRowsPerContact * nc + m_tau;
   if (qp_problem_.H.rows() != nz || qp_problem_.C.rows() != m_in) qp_problem_ = DenseQp(nz, kFloatingBase, m_in);
   DenseQp& p = qp_problem_;
   p.H.setZero();
@@ -201,15 +214,27 @@ void Wbic::solve_qp(const WbicCommand& cmd) {
       p.u[plus] = kInfinity;
     }
   }
+  if (m_tau > 0) {
+    // τ_j = τ0_j + M_{j,fb} δ_fb − (J_cᵀ)_j δ_f, with τ0 the torques of the uncorrected command.
+    VecXd tau0 = data_.M.bottomRows(model_.n_joints) * out_.qdd_cmd + data_.nle.tail(model_.n_joints);
+    tau0.noalias() -= J_c_.rightCols(model_.n_joints).transpose() * f_des;
+    for (int r = 0; r < m_tau; ++r) {
+      const int j = torque_rows_[static_cast<std::size_t>(r)], row = kFrictionRowsPerContact * nc + r;
+      p.C.row(row).head<kFloatingBase>() = data_.M.row(kFloatingBase + j).head<kFloatingBase>();
+      p.C.row(row).tail(3 * nc) = -J_c_.col(kFloatingBase + j).transpose();
+      p.l[row] = cmd.tau_min[j] - tau0[j];
+      p.u[row] = cmd.tau_max[j] - tau0[j];
+    }
+  }
   const DenseQpResult& result = qp_.solve(p.view());
   out_.qp_status = result.status;
   out_.qdd = out_.qdd_cmd;
   out_.f_W = cmd.f_des_W;
-  if (result.solved()) {
-    const auto z = result.x();
-    out_.qdd.head<kFloatingBase>() += z.head<kFloatingBase>();
-    for (int c = 0; c < nc; ++c) out_.f_W.col(c) += z.segment<3>(kFloatingBase + 3 * c);
-  }
+  if (!result.solved()) return false;
+  const auto z = result.x();
+  out_.qdd.head<kFloatingBase>() += z.head<kFloatingBase>();
+  for (int c = 0; c < nc; ++c) out_.f_W.col(c) += z.segment<3>(kFloatingBase + 3 * c);
+  return true;
 }
 
 const WbicOutput& Wbic::compute(const VecXd& q, const VecXd& v, const WbicCommand& cmd) {

@@ -9,6 +9,9 @@
 ///        min ½ W_fb‖δ_fb‖² + ½ W_rf‖δ_f‖²
 ///        s.t. floating-base rows of  M (q̈_cmd + [δ_fb; 0]) + h = J_cᵀ (f_des + δ_f)
 ///             friction pyramid and 0 ≤ f_z ≤ f_z,max on f_des + δ_f, per contact point;
+///             optionally τ_min ≤ τ_j ≤ τ_max for the joints a contact force acts on (τ_j affine in z), so that
+///             a leg at its torque limit sheds load to the others instead of being clipped by its driver (a
+///             departure from Cheetah's WBIC, which leaves the limits to the drivers); without them if infeasible;
 ///   4. τ = joint rows of M q̈ + h − J_cᵀ f (full inverse dynamics); the driver's joint PD runs on top.
 ///
 /// Tasks, each optional, in priority order: body orientation → CoM position → centroidal angular velocity
@@ -78,6 +81,11 @@ struct WbicCommand {
 
   bool track_posture = true;
   VecXd q_joint_des, qd_joint_des, qdd_joint_des;  ///< dim n (qd, qdd may be empty: zero)
+
+  /// N·m, dim n, or empty (none): bounds on the feed-forward torque of every joint a contact force acts on (the
+  /// legs in stance). The QP then moves forces and base acceleration to keep those torques inside them, instead of
+  /// the drivers clipping each joint on its own; if it cannot, it solves without them (WbicOutput::torque_bounded).
+  VecXd tau_min, tau_max;
 };
 
 struct WbicOutput {
@@ -88,6 +96,7 @@ struct WbicOutput {
   VecXd qdd;           ///< dim nv: after the QP (q̈_cmd + [δ_fb; 0])
   Mat3X<double> f_W;   ///< 3 × contacts: reaction forces after the QP correction (world)
   QpStatus qp_status = QpStatus::NumericalError;
+  bool torque_bounded = false;  ///< the solution keeps the command's torque bounds
   bool solved() const { return qp_status == QpStatus::Solved; }
 };
 
@@ -121,6 +130,8 @@ class Wbic {
   void kinematic_stage(const VecXd& q, const VecXd& v);
   void acceleration_stage(const VecXd& v);
   void solve_qp(const WbicCommand& command);
+  /// One QP, with or without the torque rows of torque_rows_; false when it does not solve.
+  bool solve_qp_rows(const WbicCommand& command, bool with_torque_rows);
 
   /// Pseudo-inverse of the symmetric positive semidefinite S (thresholded eigen-decomposition).
   void pinv_psd(const MatXd& S, MatXd& out);
@@ -137,6 +148,7 @@ class Wbic {
   Eigen::SelfAdjointEigenSolver<MatXd> eig_;
   DenseQpSolver qp_;
   DenseQp qp_problem_;
+  std::vector<int> torque_rows_;  ///< joints whose torque bounds enter the QP this tick
   int max_contacts_;
   WbicOutput out_;
 };

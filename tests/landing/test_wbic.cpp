@@ -98,6 +98,49 @@ TEST(Wbic, FrictionConeIsEnforcedOnInfeasibleForceReferences) {
   EXPECT_LT(dynamics_residual(wbic, out).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+TEST(Wbic, TorqueBoundsMoveTheForcesNotJustClipTheTorques) {
+  // Standing, the right foot loaded more than the left: the right knee's torque is bounded 30 % under what the
+  // unbounded QP gives it. The bounded QP keeps it inside by moving the forces (dynamics still consistent,
+  // friction cone kept); bounds no force can meet leave it solving without them.
+  const Model& model = landing_humanoid();
+  const VecXd q = crouched_configuration(model, 0);
+  const VecXd v = VecXd::Zero(model.nv);
+  WbicSettings settings;
+  settings.friction_coefficient = kMu;
+  Wbic wbic(model, settings);
+  WbicCommand cmd = standing_command(model, q);
+  const int n = model.n_joints, knee = model.joint_index("right_knee");
+  for (int c = 0; c < static_cast<int>(cmd.contacts.size()); ++c) {
+    const bool right = model.contacts[cmd.contacts[c]].name.rfind("right", 0) == 0;
+    cmd.f_des_W(2, c) *= right ? 1.5 : 0.5;
+  }
+  const WbicOutput free = wbic.compute(q, v, cmd);
+  ASSERT_TRUE(free.solved());
+  EXPECT_FALSE(free.torque_bounded);  // no bounds given
+  const double knee_free = free.tau_ff[knee];
+  const Mat3X<double> f_free = free.f_W;
+  ASSERT_GT(std::abs(knee_free), 5.0);
+  cmd.tau_max = VecXd::Constant(n, 1e3);
+  cmd.tau_min = VecXd::Constant(n, -1e3);
+  const double bound = 0.7 * std::abs(knee_free);
+  cmd.tau_max[knee] = bound;
+  cmd.tau_min[knee] = -bound;
+  const WbicOutput& out = wbic.compute(q, v, cmd);
+  ASSERT_TRUE(out.solved());
+  EXPECT_TRUE(out.torque_bounded);
+  EXPECT_LE(std::abs(out.tau_ff[knee]), bound + 1e-6);
+  EXPECT_LT(dynamics_residual(wbic, out).norm(), 1e-6);
+  expect_in_friction_cone(out.f_W, kMu);
+  EXPECT_GT((out.f_W - f_free).norm(), 1.0);  // the forces moved
+  // A knee torque of 5 kN·m: more than any force within f_z,max gives (even letting the base fall, which makes
+  // every small bound reachable, is no help).
+  cmd.tau_min[knee] = 5000;
+  cmd.tau_max[knee] = 5001;
+  const WbicOutput& impossible = wbic.compute(q, v, cmd);
+  EXPECT_TRUE(impossible.solved());
+  EXPECT_FALSE(impossible.torque_bounded);
+}
+
 TEST(Wbic, SingleFootToeAndHeelIsHandled) {
   const Model& model = landing_humanoid();
   const VecXd q = crouched_configuration(model, 0);
