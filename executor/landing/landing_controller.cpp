@@ -1,9 +1,8 @@
 #include "executor/landing/landing_controller.hpp"
 
-#include <limits>
-
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <string>
