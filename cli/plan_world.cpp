@@ -8,6 +8,18 @@
 
 namespace aakd {
 
+Terrain plan_terrain(const Trajectory& plan, const std::string& plan_path, const Terrain& otherwise) {
+  const std::string& spec_yaml = plan.metadata.motion_spec_yaml;
+  if (spec_yaml.empty()) return otherwise;
+  const std::filesystem::path dir = std::filesystem::path(plan_path).parent_path();
+  try {
+    return parse_motion_spec(spec_yaml, plan_path + " (its motion spec)", dir).terrain;
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + " (the terrain comes from the plan's motion spec; for the simulator, "
+                     "a --config with a terrain: section gives another)");
+  }
+}
+
 SimConfig sim_config_for_plan(const Trajectory& plan, const std::string& plan_path, const std::string& config_path) {
   SimConfig config;
   bool terrain_given = false;
@@ -16,15 +28,7 @@ SimConfig sim_config_for_plan(const Trajectory& plan, const std::string& plan_pa
     terrain_given = YamlMap(file.root, file.path, "").has("terrain");
     config = load_sim_config(config_path);
   }
-  const std::string& spec_yaml = plan.metadata.motion_spec_yaml;
-  if (terrain_given || spec_yaml.empty()) return config;
-  const std::filesystem::path dir = std::filesystem::path(plan_path).parent_path();
-  try {
-    config.terrain = parse_motion_spec(spec_yaml, plan_path + " (its motion spec)", dir).terrain;
-  } catch (const InputError& e) {
-    throw InputError(std::string(e.what()) + " (the terrain to simulate comes from the plan's motion spec; pass "
-                     "--config with a terrain: section to simulate another)");
-  }
+  if (!terrain_given) config.terrain = plan_terrain(plan, plan_path, config.terrain);
   return config;
 }
 

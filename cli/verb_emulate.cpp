@@ -9,6 +9,7 @@
 #include <map>
 #include <thread>
 
+#include "cli/plan_world.hpp"
 #include "cli/verbs.hpp"
 #include "executor/can/slcan.hpp"
 #include "executor/robot/emulator.hpp"
@@ -69,6 +70,7 @@ int run_emulate(const EmulateOptions& o) {
   if (!o.sim_config.empty()) eo.sim = load_sim_config(o.sim_config);
   if (!o.plan.empty()) {
     const Trajectory plan = read_trajectory(o.plan, model);
+    eo.sim = sim_config_for_plan(plan, o.plan, o.sim_config);  // the robot stands where the plan starts
     TrajectorySample first;
     get_sample(plan, 0, first);
     eo.q0 = first.q;
@@ -152,9 +154,9 @@ void add_emulate_verb(CLI::App& app, ExitCode& exit_code) {
   sub->add_option("ROBOT", o->robot, "robot config (.robot.yaml)")->required()->check(CLI::ExistingFile);
   sub->add_flag("--create-ptys", o->create_ptys, "make a pseudo-terminal per bus, linked at the bus's device path");
   sub->add_option("--slcan", o->slcan, "BUS=PATH: serve bus BUS on serial port PATH (e.g. one end of socat)");
-  sub->add_option("--plan", o->plan, "start in the plan's first sample (default: standing, neutral pose)");
+  sub->add_option("--plan", o->plan, "start in the plan's first sample, on its terrain (default: standing, neutral pose)");
   sub->add_option("--duration", o->duration_s, "stop after this many seconds (default: at Ctrl-C)");
-  sub->add_option("--sim-config", o->sim_config, "simulator config YAML");
+  sub->add_option("--sim-config", o->sim_config, "simulator config YAML (its terrain: replaces the plan's)");
   sub->add_option("--drop-rate", o->faults.drop_rate, "probability that a reply is lost")->check(CLI::Range(0.0, 1.0));
   sub->add_option("--garbage-rate", o->faults.garbage_rate, "probability that a garbage frame follows a reply")
       ->check(CLI::Range(0.0, 1.0));

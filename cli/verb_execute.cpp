@@ -207,7 +207,9 @@ int run_execute_on_robot(const ExecuteOptions& options) {
   TrajectorySample first;
   get_sample(plan, 0, first);
   const LandingTarget target = landing_target_of(plan);
-  LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), LandingControllerSettings{});
+  LandingControllerSettings settings;
+  settings.estimator.terrain = plan_terrain(plan, options.plan, settings.estimator.terrain);  // where it stands
+  LandingController controller(model, &plan, target, first.q.head<3>(), Vec3d::Zero(), settings);
   controller.set_actuators(actuators);
 
   RobotRunOptions run;
