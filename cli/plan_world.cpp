@@ -25,8 +25,9 @@ SimConfig sim_config_for_plan(const Trajectory& plan, const std::string& plan_pa
   bool terrain_given = false;
   if (!config_path.empty()) {
     const YamlFile file = load_yaml_file(config_path);
-    terrain_given = YamlMap(file.root, file.path, "").has("terrain");
-    config = load_sim_config(config_path);
+    YamlMap root(file.root, file.path, "");
+    terrain_given = root.has("terrain");
+    config = parse_sim_config(root);
   }
   if (!terrain_given) config.terrain = plan_terrain(plan, plan_path, config.terrain);
   return config;

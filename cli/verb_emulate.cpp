@@ -67,7 +67,6 @@ int run_emulate(const EmulateOptions& o) {
   EmulatorOptions eo;
   eo.faults = o.faults;
   eo.faults.reply_delay_s = 1e-3 * o.delay_ms;
-  if (!o.sim_config.empty()) eo.sim = load_sim_config(o.sim_config);
   if (!o.plan.empty()) {
     const Trajectory plan = read_trajectory(o.plan, model);
     eo.sim = sim_config_for_plan(plan, o.plan, o.sim_config);  // the robot stands where the plan starts
@@ -76,6 +75,7 @@ int run_emulate(const EmulateOptions& o) {
     eo.q0 = first.q;
     eo.v0 = first.v;
   } else {
+    if (!o.sim_config.empty()) eo.sim = load_sim_config(o.sim_config);
     eo.q0 = standing_neutral(model);
   }
 

@@ -1227,17 +1227,17 @@ std::vector<TorquePair> torque_pairs(const Model& model, const KnotPlan& plan, c
     for (int j : leg.joints) on_leg[static_cast<std::size_t>(j)] = 1;
   }
   std::vector<TorquePair> pairs;
+  const auto add_knot = [&](int k, int configuration_knot) {
+    for (int j = 0; j < model.n_joints; ++j) {
+      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j, configuration_knot});
+    }
+  };
   for (int k = 0; k < plan.num_knots; ++k) {
     const bool stance = std::any_of(plan.stance[k].begin(), plan.stance[k].end(), [](char c) { return c != 0; });
     // Without inertia, flight knots and arms carry no approximate torque (zero contact forces, no contacts).
     if (!stance && !with_inertia) continue;
-    for (int j = 0; j < model.n_joints; ++j) {
-      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j, k});
-    }
-    if (!interval_starts || !stance || k == 0) continue;
-    for (int j = 0; j < model.n_joints; ++j) {
-      if (with_inertia || on_leg[static_cast<std::size_t>(j)]) pairs.push_back({k, j, k - 1});
-    }
+    add_knot(k, k);
+    if (interval_starts && stance && k > 0) add_knot(k, k - 1);
   }
   return pairs;
 }

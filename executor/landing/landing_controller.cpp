@@ -203,8 +203,7 @@ void LandingController::update_request_bounds(const SensorReadings& readings) {
 }
 
 void LandingController::limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const {
-  for (int j = 0; j < model_.n_joints; ++j) {
-    if (!(model_.limits[j].effort > 0)) continue;
+  for (int j = 0; j < model_.n_joints; ++j) {  // an unrated joint's bounds are infinite: no clamp
     JointCommand& c = commands[static_cast<size_t>(j)];
     const double request = driver_torque(c, readings.q_joint[j], readings.qd_joint[j]);
     c.tau_ff += std::clamp(request, request_min_[j], request_max_[j]) - request;

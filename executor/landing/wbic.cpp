@@ -32,6 +32,8 @@ Wbic::Wbic(const Model& model, WbicSettings settings)
       max_contacts_(static_cast<int>(model.foot_contacts().size())) {
   tasks_.resize(kMaxTasks);
   J_point_.resize(3, model.nv);
+  torque_rows_.reserve(static_cast<std::size_t>(model.n_joints));
+  tau_uncorrected_.resize(model.n_joints);
 }
 
 void Wbic::pinv_psd(const MatXd& S, MatXd& out) {
@@ -216,7 +218,9 @@ bool Wbic::solve_qp_rows(const WbicCommand& cmd, bool with_torque_rows) {
   }
   if (m_tau > 0) {
     // τ_j = τ0_j + M_{j,fb} δ_fb − (J_cᵀ)_j δ_f, with τ0 the torques of the uncorrected command.
-    VecXd tau0 = data_.M.bottomRows(model_.n_joints) * out_.qdd_cmd + data_.nle.tail(model_.n_joints);
+    VecXd& tau0 = tau_uncorrected_;
+    tau0.noalias() = data_.M.bottomRows(model_.n_joints) * out_.qdd_cmd;
+    tau0 += data_.nle.tail(model_.n_joints);
     tau0.noalias() -= J_c_.rightCols(model_.n_joints).transpose() * f_des;
     for (int r = 0; r < m_tau; ++r) {
       const int j = torque_rows_[static_cast<std::size_t>(r)], row = kFrictionRowsPerContact * nc + r;

@@ -149,6 +149,7 @@ class Wbic {
   DenseQpSolver qp_;
   DenseQp qp_problem_;
   std::vector<int> torque_rows_;  ///< joints whose torque bounds enter the QP this tick
+  VecXd tau_uncorrected_;         ///< dim n: joint torques of the command before the QP's correction
   int max_contacts_;
   WbicOutput out_;
 };

@@ -49,14 +49,26 @@ void expect_in_friction_cone(const Mat3X<double>& f, double mu) {
   }
 }
 
-TEST(Wbic, StandingRobotIsHeldByItsTorques) {
+/// The humanoid standing still in the crouched posture, a WBIC at friction kMu and a command that holds it.
+struct Standing {
+  static WbicSettings settings() {
+    WbicSettings s;
+    s.friction_coefficient = kMu;
+    return s;
+  }
   const Model& model = landing_humanoid();
   const VecXd q = crouched_configuration(model, 0);
   const VecXd v = VecXd::Zero(model.nv);
-  WbicSettings settings;
-  settings.friction_coefficient = kMu;
-  Wbic wbic(model, settings);
+  Wbic wbic{model, settings()};
   WbicCommand cmd = standing_command(model, q);
+};
+
+TEST(Wbic, StandingRobotIsHeldByItsTorques) {
+  Standing s;
+  const Model& model = s.model;
+  const VecXd &q = s.q, &v = s.v;
+  Wbic& wbic = s.wbic;
+  WbicCommand& cmd = s.cmd;
   wbic.compute(q, v, cmd);
   // Statically consistent references: the minimum-norm forces whose wrench on the base balances gravity (weight/4
   // per point is not, unless the CoM is exactly over the centre of the feet).
@@ -102,41 +114,36 @@ TEST(Wbic, TorqueBoundsMoveTheForcesNotJustClipTheTorques) {
   // Standing, the right foot loaded more than the left: the right knee's torque is bounded 30 % under what the
   // unbounded QP gives it. The bounded QP keeps it inside by moving the forces (dynamics still consistent,
   // friction cone kept); bounds no force can meet leave it solving without them.
-  const Model& model = landing_humanoid();
-  const VecXd q = crouched_configuration(model, 0);
-  const VecXd v = VecXd::Zero(model.nv);
-  WbicSettings settings;
-  settings.friction_coefficient = kMu;
-  Wbic wbic(model, settings);
-  WbicCommand cmd = standing_command(model, q);
-  const int n = model.n_joints, knee = model.joint_index("right_knee");
-  for (int c = 0; c < static_cast<int>(cmd.contacts.size()); ++c) {
-    const bool right = model.contacts[cmd.contacts[c]].name.rfind("right", 0) == 0;
-    cmd.f_des_W(2, c) *= right ? 1.5 : 0.5;
+  Standing s;
+  const int n = s.model.n_joints, knee = s.model.joint_index("right_knee");
+  for (int c = 0; c < static_cast<int>(s.cmd.contacts.size()); ++c) {
+    const bool right = s.model.contacts[s.cmd.contacts[c]].name.rfind("right", 0) == 0;
+    s.cmd.f_des_W(2, c) *= right ? 1.5 : 0.5;
   }
-  const WbicOutput free = wbic.compute(q, v, cmd);
+  const WbicOutput free = s.wbic.compute(s.q, s.v, s.cmd);
   ASSERT_TRUE(free.solved());
   EXPECT_FALSE(free.torque_bounded);  // no bounds given
   const double knee_free = free.tau_ff[knee];
   const Mat3X<double> f_free = free.f_W;
   ASSERT_GT(std::abs(knee_free), 5.0);
-  cmd.tau_max = VecXd::Constant(n, 1e3);
-  cmd.tau_min = VecXd::Constant(n, -1e3);
+  s.cmd.tau_max = VecXd::Constant(n, 1e3);
+  s.cmd.tau_min = VecXd::Constant(n, -1e3);
   const double bound = 0.7 * std::abs(knee_free);
-  cmd.tau_max[knee] = bound;
-  cmd.tau_min[knee] = -bound;
-  const WbicOutput& out = wbic.compute(q, v, cmd);
+  s.cmd.tau_max[knee] = bound;
+  s.cmd.tau_min[knee] = -bound;
+  const WbicOutput& out = s.wbic.compute(s.q, s.v, s.cmd);
   ASSERT_TRUE(out.solved());
   EXPECT_TRUE(out.torque_bounded);
-  EXPECT_LE(std::abs(out.tau_ff[knee]), bound + 1e-6);
-  EXPECT_LT(dynamics_residual(wbic, out).norm(), 1e-6);
+  EXPECT_LE(std::abs(out.tau_ff[knee]), bound + 1e-6);  // the QP's primal tolerance, 1e-9 relative
+  EXPECT_LT(dynamics_residual(s.wbic, out).norm(), 1e-6);
   expect_in_friction_cone(out.f_W, kMu);
-  EXPECT_GT((out.f_W - f_free).norm(), 1.0);  // the forces moved
+  // The forces moved, by newtons, not round-off: 25 N measured for the 6 N·m taken off the knee (20.2 → 14.1).
+  EXPECT_GT((out.f_W - f_free).norm(), 1.0);
   // A knee torque of 5 kN·m: more than any force within f_z,max gives (even letting the base fall, which makes
   // every small bound reachable, is no help).
-  cmd.tau_min[knee] = 5000;
-  cmd.tau_max[knee] = 5001;
-  const WbicOutput& impossible = wbic.compute(q, v, cmd);
+  s.cmd.tau_min[knee] = 5000;
+  s.cmd.tau_max[knee] = 5001;
+  const WbicOutput& impossible = s.wbic.compute(s.q, s.v, s.cmd);
   EXPECT_TRUE(impossible.solved());
   EXPECT_FALSE(impossible.torque_bounded);
 }
