@@ -321,6 +321,17 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
     q.upper[i] = std::min(q.upper[i], joints_land[j] + spec.posture_tolerance);
   }
 
+  if (spec.sagittal_base) {
+    // The base stays in the world x-z plane through its start and turns about y only: the chart's centre does
+    // (the terminal rotation is about y), so its roll and yaw coordinates stay 0.
+    constexpr int kRoll = 0, kYaw = 2, kLateral = 4;
+    for (int k = 0; k < K; ++k) {
+      q.lower[nv * k + kRoll] = q.upper[nv * k + kRoll] = 0;
+      q.lower[nv * k + kYaw] = q.upper[nv * k + kYaw] = 0;
+      q.lower[nv * k + kLateral] = q.upper[nv * k + kLateral] = spec.initial_base_xy.y();
+    }
+  }
+
   auto stack3 = [&](const std::string& name, const std::vector<Vec3d>& ref) {
     VariableSet set(name, 3 * K);
     for (int k = 0; k < K; ++k) set.initial.segment<3>(3 * k) = ref[k];

@@ -15,6 +15,7 @@ constexpr double kDegToRad = M_PI / 180.0;
 /// Knot spacing accepted (s): below 5 ms the NLP grows without benefit, above 0.1 s a flip is not resolved.
 constexpr double kMinKnotDt_s = 0.005;
 constexpr double kMaxKnotDt_s = 0.1;
+constexpr double kAxisTolerance = 1e-9;  ///< a unit axis this close to the y axis counts as on it
 
 double positive(YamlMap& m, const std::string& key, double fallback) {
   const double value = m.get(key, fallback);
@@ -73,6 +74,9 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   if (planner == "kd") spec.planner = PlannerKind::KD;
   else if (planner == "aakd") spec.planner = PlannerKind::AAKD;
   else throw InputError(root.where("planner") + "expected 'kd' or 'aakd', got '" + planner + "'");
+  spec.sagittal_base = root.get("sagittal_base", spec.sagittal_base);
+  // What a base held in the x-z plane can reach.
+  const std::string sagittal_needs = "sagittal_base: true needs ";
   spec.actuator_inertia = root.get("actuator_inertia", spec.actuator_inertia);
   spec.interval_start_torques = root.get("interval_start_torques", spec.interval_start_torques);
   spec.foot_pressure_share = root.get("foot_pressure_share", spec.foot_pressure_share);
@@ -121,6 +125,9 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   YamlMap initial = root.map("initial");
   spec.initial_base_xy = fixed_vector<2>(initial, "base_xy", spec.initial_base_xy);
   spec.initial_base_yaw = initial.get("base_yaw_deg", 0.0) * kDegToRad;
+  if (spec.sagittal_base && spec.initial_base_yaw != 0) {
+    throw InputError(initial.where("base_yaw_deg") + sagittal_needs + "an initial yaw of 0 (the plane is world x-z)");
+  }
   spec.initial_posture = posture(initial, "posture");
   initial.finish();
 
@@ -132,12 +139,19 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
     spec.rotation_axis_W = axis.normalized();
     spec.rotation_angle = rot.require<double>("angle_deg") * kDegToRad;
     spec.orientation_tolerance = positive(rot, "tolerance_deg", 5.0) * kDegToRad;
+    if (spec.sagittal_base && spec.rotation_angle != 0 &&
+        (std::abs(spec.rotation_axis_W.x()) > kAxisTolerance || std::abs(spec.rotation_axis_W.z()) > kAxisTolerance)) {
+      throw InputError(rot.where("axis") + sagittal_needs + "a rotation about the world y axis ([0, 1, 0] or [0, -1, 0])");
+    }
     rot.finish();
   }
   if (terminal.has("displacement")) {
     YamlMap d = terminal.map("displacement");
     spec.displacement_xy = fixed_vector<2>(d, "xy", spec.displacement_xy);
     spec.displacement_tolerance = positive(d, "tolerance_m", spec.displacement_tolerance);
+    if (spec.sagittal_base && spec.displacement_xy.y() != 0) {
+      throw InputError(d.where("xy") + sagittal_needs + "a displacement along x (y = 0)");
+    }
     d.finish();
   }
   spec.landing_posture = posture(terminal, "posture");

@@ -95,6 +95,11 @@ struct MotionSpec {
   /// AAKD plans each joint within this fraction of its envelope torque at every speed, in (0, 1]: headroom for the
   /// controller's feedback (a plan on the envelope leaves none); `aakd validate` still judges the full envelope.
   double planning_torque_fraction = 1.0;
+  /// The base moves in the vertical plane through its start along the world x axis and turns about the world y
+  /// axis only (roll, yaw and lateral position held); the joints stay free, so the plan can still balance the
+  /// robot's own asymmetry (the torso's CoM sits 4.8 mm left of the mid-plane). For flips and forward jumps, whose
+  /// solver otherwise finds plans that yaw and roll (front flip: k_x 3.1 N·m·s at liftoff, one heel at a time).
+  bool sagittal_base = false;
   TrackingWeights weights;
   PlannerSolverOptions solver;
 

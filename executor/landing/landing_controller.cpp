@@ -118,6 +118,10 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
     }
     plan_contact_of_point_.push_back(column);
   }
+  if (plan != nullptr && plan->h_G.size() > 0) {
+    sample_at(*plan, takeoff_end_s_, sample_);
+    liftoff_k_W_ = sample_.h_G.head<3>();
+  }
   mpc_contacts_.assign(points_.size(), false);
   no_contacts_.assign(points_.size(), false);
   support_.assign(points_.size(), false);
@@ -138,7 +142,7 @@ void LandingController::update(const SensorReadings& readings, std::span<JointCo
   AAKD_DEMAND(static_cast<int>(commands.size()) == model_.n_joints, "LandingController: one command per joint");
   const double t = readings.time_s + clock_offset_s_;  // plan time
   const ExecutionPhase before = phases_.phase();
-  phases_.update(t, readings.foot_contact);
+  phases_.update(t, readings.foot_contact, before == ExecutionPhase::Takeoff && pushing_past_liftoff(t));
   const ExecutionPhase phase = phases_.phase();
   if (phase != before) {
     if (phase == ExecutionPhase::Flight) events_.liftoff_s = t;
@@ -210,7 +214,16 @@ void LandingController::limit_requests(const SensorReadings& readings, std::span
   }
 }
 
-void LandingController::takeoff(double t, std::span<JointCommand> commands) {
+bool LandingController::pushing_past_liftoff(double t) {
+  const double k_plan = liftoff_k_W_.norm();
+  if (t < takeoff_end_s_ || k_plan < settings_.pushoff_extension_momentum_Nms) return false;
+  centroidal_dynamics(model_, data_, q_, v_);
+  return data_.h_G.head<3>().dot(liftoff_k_W_ / k_plan) < k_plan - settings_.pushoff_extension_tolerance_Nms;
+}
+
+void LandingController::takeoff(double t_clock, std::span<JointCommand> commands) {
+  // Past the plan's liftoff (a push-off extension) the references stay the liftoff's.
+  const double t = std::min(t_clock, takeoff_end_s_);
   sample_at(*plan_, t, sample_);
   const int n = model_.n_joints;
   const int force_knot = plan_force_knot(*plan_, t);

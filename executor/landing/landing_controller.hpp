@@ -106,6 +106,16 @@ struct LandingControllerSettings {
   /// The WBIC's QP keeps the stance legs' torques inside the drivers' envelope (WbicCommand::tau_min, tau_max),
   /// moving forces and base acceleration to do so, instead of the drivers clipping each joint alone.
   bool torque_bounds_in_wbic = true;
+  /// A flip's push-off ends in a burst of moment (front flip: 5 of its 11.6 N·m·s in the last 25 ms knot) that the
+  /// run delivers about a knot late. Switched to flight by the plan's clock, its feet are still down, and the
+  /// flight's joint PD pushes through them the wrong way: k_y 9.17 at the plan's liftoff, 8.37 N·m·s 25 ms later.
+  /// For a plan whose liftoff angular momentum k is at least pushoff_extension_momentum_Nms, the takeoff goes on at
+  /// the liftoff's references while a foot is down and the robot's momentum along k is more than
+  /// pushoff_extension_tolerance_Nms short of |k| (at most PhaseMachineSettings::max_pushoff_extension_s). Front flip
+  /// k_y at liftoff 9.86 → 11.79 of 11.57 N·m·s. Not for the others (spin 3.8, jumps ≤ 1.3 N·m·s): held for every
+  /// plan, the liftoff's forces tip the jumps over (campaigns 0–32 %).
+  double pushoff_extension_momentum_Nms = 5;
+  double pushoff_extension_tolerance_Nms = 0.1;
 };
 
 /// Plan time at which the push-off begins for a plan whose takeoff ends (liftoff) at takeoff_end_s
@@ -194,6 +204,9 @@ class LandingController : public Controller {
   void limit_requests(const SensorReadings& readings, std::span<JointCommand> commands) const;
   /// request_min_, request_max_ at these readings (limit_requests' bounds, also the WBIC's torque bounds).
   void update_request_bounds(const SensorReadings& readings);
+  /// Whether the push-off still owes the plan's liftoff angular momentum (pushoff_extension_momentum_Nms), from
+  /// the last tick's estimate.
+  bool pushing_past_liftoff(double t);
   void update_support();
   void solve_mpc(double t);
   void send_wbic(std::span<JointCommand> commands);
@@ -204,6 +217,7 @@ class LandingController : public Controller {
   LandingTarget target_;
   LandingControllerSettings settings_;
   double takeoff_end_s_;  ///< plan time of the plan's liftoff (the end of its first phase)
+  Vec3d liftoff_k_W_ = Vec3d::Zero();  ///< the plan's centroidal angular momentum at liftoff (N·m·s, world)
   std::vector<int> points_;  ///< model.foot_contacts()
   std::vector<int> foot_of_point_;  ///< per point: its foot (0, 1, ...)
   std::vector<int> plan_contact_of_point_;  ///< per point: its column in the plan's contacts (−1: none)

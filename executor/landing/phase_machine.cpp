@@ -61,12 +61,14 @@ void PhaseMachine::enter(ExecutionPhase phase, double time_s) {
   phase_start_s_ = time_s;
 }
 
-ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_contacts) {
+ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_contacts, bool pushing) {
   const std::vector<bool>& closed = debouncer_.update(raw_contacts);
   touchdown_now_ = false;
   switch (phase_) {
-    case ExecutionPhase::Takeoff:
+    case ExecutionPhase::Takeoff: {
       if (time_s < takeoff_end_s_) break;
+      const bool feet_down = std::any_of(closed.begin(), closed.end(), [](bool b) { return b; });
+      if (plan_has_flight_ && pushing && feet_down && time_s < takeoff_end_s_ + settings_.max_pushoff_extension_s) break;
       if (plan_has_flight_) {
         enter(ExecutionPhase::Flight, time_s);
       } else {  // the feet never left the ground: a flight phase here would swing the standing legs
@@ -75,6 +77,7 @@ ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_
         touchdown_now_ = true;
       }
       break;
+    }
     case ExecutionPhase::Flight: {
       if (time_s - phase_start_s_ < settings_.min_flight_s) break;
       std::vector<bool> foot_down(static_cast<size_t>(feet_), false);

@@ -34,6 +34,9 @@ struct PhaseMachineSettings {
   /// crooked landing still gets the landing controller.
   double single_foot_timeout_s = 0.03;
   double settle_s = 1.0;             ///< landing → standing this long after touchdown (s)
+  /// The takeoff may outlast the plan's liftoff by this much (s) while a switch is still closed and the controller
+  /// says the push-off is unfinished (update's pushing): a run that lags its plan still has its feet down then.
+  double max_pushoff_extension_s = 0.03;
 };
 
 class PhaseMachine {
@@ -44,8 +47,10 @@ class PhaseMachine {
   PhaseMachine(std::vector<int> foot_of_point, PhaseMachineSettings settings, ExecutionPhase initial,
                double start_s, double takeoff_end_s, bool plan_has_flight = true);
 
-  /// One tick with the raw switch readings; returns the phase for this tick.
-  ExecutionPhase update(double time_s, const std::vector<bool>& raw_contacts);
+  /// One tick with the raw switch readings; returns the phase for this tick. `pushing`: the controller's push-off
+  /// has not given the robot the plan's liftoff momentum yet, so a takeoff whose feet are still down goes on past
+  /// the plan's liftoff (at most max_pushoff_extension_s).
+  ExecutionPhase update(double time_s, const std::vector<bool>& raw_contacts, bool pushing = false);
 
   ExecutionPhase phase() const { return phase_; }
   /// True on the tick the landing phase began.

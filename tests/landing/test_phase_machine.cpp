@@ -1,6 +1,6 @@
 // The phase machine and the foot-switch debounce: a glitch changes nothing, touchdown needs debounced contacts on
-// every foot (or one foot for a while), contacts at liftoff are ignored, takeoff ends by the plan's clock, and a plan
-// without a flight lands at its end.
+// every foot (or one foot for a while), contacts at liftoff are ignored, takeoff ends by the plan's clock (or, with the
+// push-off unfinished, when the feet leave, up to a limit), and a plan without a flight lands at its end.
 #include <gtest/gtest.h>
 
 #include "executor/landing/phase_machine.hpp"
@@ -80,6 +80,35 @@ TEST(PhaseMachine, ContactsRightAfterLiftoffAreIgnored) {
   for (int k = 0; k < 3; ++k, t += kTick_s) m.update(t, {true, true, true, true});
   EXPECT_EQ(m.phase(), ExecutionPhase::Landing);
   EXPECT_NEAR(m.touchdown_time_s(), t - kTick_s, 1e-12);
+}
+
+TEST(PhaseMachine, AnUnfinishedPushOffKeepsTheTakeoffWhileAFootIsDown) {
+  PhaseMachineSettings s;
+  constexpr double kLiftoff_s = 0.3;
+  const std::vector<bool> down = {true, true, true, true}, toe = {true, false, false, false}, up(4, false);
+  // Pushing with a foot down: the takeoff outlasts the plan's liftoff by max_pushoff_extension_s, no more.
+  {
+    PhaseMachine m(kFootOfPoint, s, ExecutionPhase::Takeoff, 0, kLiftoff_s);
+    double t = kLiftoff_s;
+    for (; t < kLiftoff_s + s.max_pushoff_extension_s - 1e-9; t += kTick_s) {
+      EXPECT_EQ(m.update(t, t < kLiftoff_s + 0.01 ? down : toe, true), ExecutionPhase::Takeoff) << t;
+    }
+    EXPECT_EQ(m.update(t, toe, true), ExecutionPhase::Flight);
+  }
+  // The feet leave (debounced): flight, pushing or not.
+  {
+    PhaseMachine m(kFootOfPoint, s, ExecutionPhase::Takeoff, 0, kLiftoff_s);
+    double t = kLiftoff_s;
+    int ticks = 0;
+    while (m.update(t, up, true) == ExecutionPhase::Takeoff && ticks < 100) {
+      t += kTick_s;
+      ++ticks;
+    }
+    EXPECT_EQ(ticks, s.debounce_ticks - 1);  // the debounced switches open on the third reading
+  }
+  // Not pushing: flight at the plan's liftoff, feet down or not.
+  PhaseMachine m(kFootOfPoint, s, ExecutionPhase::Takeoff, 0, kLiftoff_s);
+  EXPECT_EQ(m.update(kLiftoff_s, down, false), ExecutionPhase::Flight);
 }
 
 TEST(PhaseMachine, APlanThatNeverLeavesTheGroundGoesFromTakeoffToLanding) {

@@ -65,9 +65,13 @@ struct MomentumPlan {
   }
 };
 
-/// The controller's WBIC command at plan time t (one tick from a standing start at t = 0).
-WbicCommand takeoff_command(const MomentumPlan& p, double t, const LandingControllerSettings& settings,
-                            VecXd* q_estimate = nullptr) {
+/// The controller's phase and WBIC command at plan time t (one tick from a standing start at t = 0).
+struct TakeoffTick {
+  ExecutionPhase phase;
+  WbicCommand command;
+};
+TakeoffTick takeoff_tick(const MomentumPlan& p, double t, const LandingControllerSettings& settings,
+                         VecXd* q_estimate = nullptr) {
   Simulator sim(p.model, testing::landing_humanoid_actuators(), SimConfig{});
   sim.reset(p.q0, VecXd::Zero(p.model.nv));
   SensorModel sensors(p.model, SimConfig{}.sensors, SimConfig{}.time_step_s, 1);
@@ -79,9 +83,15 @@ WbicCommand takeoff_command(const MomentumPlan& p, double t, const LandingContro
   controller.start(readings);
   readings.time_s = t;
   controller.update(readings, commands);
-  EXPECT_EQ(controller.phase(), ExecutionPhase::Takeoff);
   if (q_estimate != nullptr) *q_estimate = controller.q_estimate();
-  return controller.wbic_command();
+  return {controller.phase(), controller.wbic_command()};
+}
+
+WbicCommand takeoff_command(const MomentumPlan& p, double t, const LandingControllerSettings& settings,
+                            VecXd* q_estimate = nullptr) {
+  const TakeoffTick tick = takeoff_tick(p, t, settings, q_estimate);
+  EXPECT_EQ(tick.phase, ExecutionPhase::Takeoff);
+  return tick.command;
 }
 
 TEST(TakeoffMomentum, PushOffTracksThePlansCentroidalMomentum) {
@@ -112,6 +122,30 @@ TEST(TakeoffMomentum, PushOffTracksThePlansCentroidalMomentum) {
   const WbicCommand kept = takeoff_command(p, t, off);
   EXPECT_TRUE(kept.track_orientation);
   EXPECT_FALSE(kept.track_centroidal);
+}
+
+TEST(TakeoffMomentum, AnUnfinishedPushOffGoesOnPastTheLiftoff) {
+  // 10 ms after the plan's liftoff the robot (standing still, feet down) has none of the plan's 6 N·m·s: the takeoff
+  // goes on, at the liftoff's references (the momentum task's target is k at liftoff).
+  const MomentumPlan p;
+  LandingControllerSettings settings;
+  const double liftoff_s = (MomentumPlan::kStanceKnots - 1) * MomentumPlan::kKnot_s;
+  const double t = liftoff_s + 0.01;
+  ASSERT_LT(t, liftoff_s + settings.phases.max_pushoff_extension_s);
+  VecXd q;
+  const TakeoffTick late = takeoff_tick(p, t, settings, &q);
+  ASSERT_EQ(late.phase, ExecutionPhase::Takeoff);
+  ASSERT_TRUE(late.command.track_centroidal);
+  Data<double> data(p.model);
+  centroidal_momentum_matrix(p.model, data, q);
+  EXPECT_LT((data.I_G.topLeftCorner<3, 3>() * late.command.centroidal_omega_W_des - Vec3d(0, 6, 0)).norm(), 1e-9);
+  // A plan whose liftoff momentum is below the threshold switches by the clock.
+  settings.pushoff_extension_momentum_Nms = 7;
+  EXPECT_EQ(takeoff_tick(p, t, settings).phase, ExecutionPhase::Flight);
+  // Past the longest extension, flight.
+  settings.pushoff_extension_momentum_Nms = 5;
+  EXPECT_EQ(takeoff_tick(p, liftoff_s + settings.phases.max_pushoff_extension_s + 0.002, settings).phase,
+            ExecutionPhase::Flight);
 }
 
 }  // namespace

@@ -153,6 +153,34 @@ TEST(Formulation, FootPressureMarginKeepsEachPointsShareOfItsFoot) {
   EXPECT_NEAR(even.minCoeff(), (0.5 - kShare) * kLoad_N, 1e-9);
 }
 
+TEST(Formulation, SagittalBaseHoldsRollYawAndLateralPosition) {
+  // sagittal_base bounds the base's roll and yaw chart coordinates to 0 and its y to the start's at every knot; the
+  // joints stay free. Without it, those coordinates are free after the first knot.
+  const Model model = load_model(kRobot);
+  for (const bool sagittal : {false, true}) {
+    std::string text = read_text_file(kMotions / "frontflip.yaml");
+    if (sagittal) text += "sagittal_base: true\n";
+    const MotionSpec spec = parse_motion_spec(text, "flip.yaml", kMotions);
+    const KdProblem problem(model, spec, nullptr, 0);
+    const Problem& nlp = problem.nlp();
+    VecXd lower(nlp.num_variables()), upper(nlp.num_variables());
+    nlp.variable_bounds(lower, upper);
+    const int q0 = nlp.variable_offset(problem.ids().q), nv = model.nv;
+    for (int k = 1; k < problem.knots().num_knots; ++k) {
+      for (int a : {0, 2, 4}) {  // roll, yaw (chart) and lateral position
+        const int i = q0 + nv * k + a;
+        if (sagittal) {
+          EXPECT_EQ(lower[i], 0) << "knot " << k << " coordinate " << a;
+          EXPECT_EQ(upper[i], 0) << "knot " << k << " coordinate " << a;
+        } else if (k < problem.knots().num_knots - 1) {
+          EXPECT_LT(lower[i], upper[i]) << "knot " << k << " coordinate " << a;
+        }
+      }
+      for (int j = 0; j < model.n_joints; ++j) EXPECT_LT(lower[q0 + nv * k + 6 + j], upper[q0 + nv * k + 6 + j]);
+    }
+  }
+}
+
 TEST(Formulation, LinearisedTorquesEqualExactContactTorquesAtTheReference) {
   // At the linearisation point the paper's approximation is exactly −Jᵀf of the leg joints.
   const Model model = load_model(kRobot);
@@ -366,6 +394,29 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
                     {"bad.yaml:", "planning_torque_fraction", "fraction in (0, 1]"});
   expect_spec_error("friction: 0.8", "friction: 0.8\nfoot_pressure_share: 0.5",
                     {"bad.yaml:", "foot_pressure_share", "share in [0, 0.5)"});
+  expect_spec_error("friction: 0.8", "friction: 0.8\nsagittal_base: planar", {"bad.yaml:", "sagittal_base"});
+}
+
+TEST(MotionSpecFile, SagittalBaseNeedsATaskInThePlane) {
+  auto expect_sagittal_error = [](const std::string& from, const std::string& to, const std::string& field) {
+    std::string text = read_text_file(kMotions / "frontflip.yaml") + "sagittal_base: true\n";
+    const auto at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    try {
+      parse_motion_spec(text, "bad.yaml", kMotions);
+      FAIL() << "no error for " << to;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("bad.yaml:"));
+      EXPECT_THAT(e.what(), HasSubstr(field));
+      EXPECT_THAT(e.what(), HasSubstr("sagittal_base: true needs"));
+    }
+  };
+  expect_sagittal_error("axis: [0, 1, 0]", "axis: [1, 0, 0]", "axis");
+  expect_sagittal_error("xy: [0.3, 0.0]", "xy: [0.3, 0.1]", "xy");
+  expect_sagittal_error("base_xy: [0.0, 0.0]", "base_xy: [0.0, 0.0]\n  base_yaw_deg: 10", "base_yaw_deg");
+  std::string text = read_text_file(kMotions / "frontflip.yaml") + "sagittal_base: true\n";
+  EXPECT_TRUE(parse_motion_spec(text, "ok.yaml", kMotions).sagittal_base);
 }
 
 }  // namespace
