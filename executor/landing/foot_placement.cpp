@@ -53,7 +53,9 @@ void FootPlacement::place(const VecXd& q, const Vec3d& comdot_W, VecXd& joints) 
   AAKD_DEMAND(q.size() == model_.nq && joints.size() == n, "FootPlacement::place: state or joint sizes disagree");
   q_ = q;
   q_.tail(n) = joints;
-  const double yaw = roll_pitch_yaw_of(base_rotation<double>(q)).z();
+  // Not the roll-pitch-yaw yaw: past vertical in a flip it turns the standing offsets round (front flip: the toes
+  // placed behind the heels, the feet 0.2 m behind the CoM at touchdown).
+  const double yaw = heading_of(base_rotation<double>(q));
   const double lambda2 = settings_.damping * settings_.damping;
   for (int it = 0; it < settings_.iterations_per_tick; ++it) {
     const Vec3d com = center_of_mass(model_, data_, q_);  // also the forward kinematics of q_

@@ -25,6 +25,11 @@ Vec3d roll_pitch_yaw_of(const Mat3d& R) {
   return {roll, pitch, yaw};
 }
 
+double heading_of(const Mat3d& R) {
+  const Vec3d x = R.col(0), y = R.col(1);
+  return std::abs(x.z()) <= std::abs(y.z()) ? std::atan2(x.y(), x.x()) : std::atan2(-y.x(), y.y());
+}
+
 Mat3d rotation_of_roll_pitch_yaw(const Vec3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Vec3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3d::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Vec3d::UnitX()))

@@ -57,6 +57,9 @@ LandingReference landing_reference(const std::vector<Vec3d>& foot_points_W, doub
 /// ZYX roll-pitch-yaw of R_WB = Rz(yaw) Ry(pitch) Rx(roll).
 Vec3d roll_pitch_yaw_of(const Mat3d& R_WB);
 Mat3d rotation_of_roll_pitch_yaw(const Vec3d& rpy);
+/// The body's heading (rad about world z) from whichever of its x and y axes is nearer horizontal: the roll-pitch-yaw
+/// yaw jumps by π once a flip turns the body past vertical, this stays the yaw of the motion's plane.
+double heading_of(const Mat3d& R_WB);
 /// J_r⁻¹(e): with R = R_ref exp([e]×) and body angular velocity ω_B, ė = J_r⁻¹(e) ω_B. Bounded for |e| ≤ π.
 Mat3d so3_right_jacobian_inverse(const Vec3d& e);
 

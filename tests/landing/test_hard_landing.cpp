@@ -47,6 +47,10 @@ constexpr double kDiagonalSpeed_mps = 0.3;  ///< per horizontal axis
 constexpr double kMaxTilt_rad = 0.05;
 constexpr double kMaxSlide_m = 0.02;
 constexpr double kTimeout_s = 1.0;  ///< until touchdown
+constexpr double kReleaseToTouchdown_s = 0.06;  ///< first contact after the release (the log)
+/// The largest pitch rate at the release the landing stands up from in either sense (measured: +2 rad/s stands,
+/// −2 falls backwards); a flip arrives with 12–14 rad/s (docs/landing.md, "Session 9").
+constexpr double kLandablePitchRate_radps = 1.0;
 constexpr double kSpinYawRate_radps = 6.5;  ///< the AAKD spin's yaw rate at touchdown
 constexpr double kSlipperiestFloorMu = 0.6;  ///< the campaign's floor friction is drawn from [0.6, 1.0]
 constexpr double kMaxYawTurnedBack_rad = 0.1;
@@ -63,17 +67,20 @@ SimConfig noisy_config() {
   return config;
 }
 
-/// `yaw_rate_radps`: the base's angular velocity about z at the release; `log`: where to log the run (none if empty).
+/// `yaw_rate_radps`, `pitch_rate_radps`: the base's angular velocity about z and y at the release (a pitching release
+/// starts pitched back by half the turn it makes before touchdown); `log`: where to log the run (none if empty).
 ExecutionOutcome hard_drop(const Vec3d& horizontal_velocity_W, const SimConfig& config, unsigned seed,
                            double yaw_rate_radps = 0, const LandingControllerSettings& settings = {},
-                           const std::filesystem::path& log_path = {}) {
+                           const std::filesystem::path& log_path = {}, double pitch_rate_radps = 0) {
   const Model& model = landing_humanoid();
   Simulator sim(model, landing_humanoid_actuators(), config);
-  const VecXd q0 = crouched_configuration(model, kReleaseClearance_m);
+  VecXd q0 = crouched_configuration(model, kReleaseClearance_m);
+  const Mat3d R0 = Eigen::AngleAxisd(-0.5 * pitch_rate_radps * kReleaseToTouchdown_s, Vec3d::UnitY()).toRotationMatrix();
+  q0.segment<4>(3) = rotation_to_quaternion(R0);
   const Vec3d v0_W = horizontal_velocity_W + Vec3d(0, 0, -kReleaseFallSpeed_mps);
   VecXd v0 = VecXd::Zero(model.nv);
-  v0.segment<3>(3) = v0_W;  // upright: body axes are world axes
-  v0[2] = yaw_rate_radps;
+  v0.segment<3>(3) = R0.transpose() * v0_W;
+  v0.head<3>() = R0.transpose() * Vec3d(0, pitch_rate_radps, yaw_rate_radps);
   sim.reset(q0, v0);
   SensorModel sensors(model, config.sensors, config.time_step_s, seed);
   const LandingTarget target{landing_posture(model), 0, 0};
@@ -101,6 +108,12 @@ void expect_stands(const ExecutionOutcome& out) {
 
 TEST(HardLanding, SidewaysDropAtJumpSpeedLandsAndStands) {
   expect_stands(hard_drop(Vec3d(0, kSidewaysSpeed_mps, 0), SimConfig{}, 1));
+}
+
+TEST(HardLanding, PitchingDropLandsAndStands) {
+  for (const double rate : {kLandablePitchRate_radps, -kLandablePitchRate_radps}) {
+    expect_stands(hard_drop(Vec3d::Zero(), SimConfig{}, 4, 0, {}, {}, rate));
+  }
 }
 
 TEST(HardLanding, DiagonalDropWithNoisySensorsLandsAndStands) {

@@ -118,6 +118,22 @@ TEST(LandingMpc, ReferenceFollowsThePaper) {
   EXPECT_NEAR(landing_reference(foot_points(), 0.6, Vec3d(0, -1.0, 0), settings).rpy.y(), -0.8, 1e-12);
 }
 
+TEST(LandingMpc, HeadingIsTheYawOfTheMotionsPlaneThroughAFlip) {
+  // Turning about the body's y axis (a flip) or x axis (a cartwheel) at heading ψ: the heading stays ψ all the way
+  // round, where the roll-pitch-yaw yaw turns to ψ + π past vertical.
+  for (const double psi : {0.0, 0.7, -2.5}) {
+    for (double angle = -3.1; angle <= 3.1; angle += 0.1) {
+      const Mat3d yaw = Eigen::AngleAxisd(psi, Vec3d::UnitZ()).toRotationMatrix();
+      const Mat3d flip = yaw * Eigen::AngleAxisd(angle, Vec3d::UnitY()).toRotationMatrix();
+      const Mat3d cartwheel = yaw * Eigen::AngleAxisd(angle, Vec3d::UnitX()).toRotationMatrix();
+      EXPECT_NEAR(std::remainder(heading_of(flip) - psi, 2 * M_PI), 0, 1e-9) << angle;
+      EXPECT_NEAR(std::remainder(heading_of(cartwheel) - psi, 2 * M_PI), 0, 1e-9) << angle;
+    }
+  }
+  const Mat3d past_vertical = Eigen::AngleAxisd(2.0, Vec3d::UnitY()).toRotationMatrix();
+  EXPECT_NEAR(std::abs(roll_pitch_yaw_of(past_vertical).z()), M_PI, 1e-9);  // what the placement used to read
+}
+
 TEST(LandingMpc, OrientationHelpersAreConsistent) {
   const Vec3d rpy(0.2, -0.4, 1.1);
   EXPECT_LT((roll_pitch_yaw_of(rotation_of_roll_pitch_yaw(rpy)) - rpy).norm(), 1e-12);
