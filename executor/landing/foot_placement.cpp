@@ -70,7 +70,8 @@ void FootPlacement::place(const VecXd& q, const Vec3d& comdot_W, VecXd& joints) 
       }
       H_.noalias() = leg.J.transpose() * leg.J;
       H_.diagonal().array() += lambda2;
-      step_ = H_.ldlt().solve(leg.J.transpose() * leg.e);
+      rhs_.noalias() = leg.J.transpose() * leg.e;
+      step_ = ldlt_.compute(H_).solve(rhs_);
       const double largest = step_.cwiseAbs().maxCoeff();
       const double scale = largest > settings_.max_step_rad ? settings_.max_step_rad / largest : 1.0;
       for (int c = 0; c < k; ++c) {

@@ -76,7 +76,8 @@ class FootPlacement {
   VecXd q_;
   Mat3X<double> J_point_;
   MatXd H_;
-  VecXd step_;
+  Eigen::LDLT<MatXd> ldlt_;  ///< of H_; kept so that a tick allocates nothing once the legs' sizes are seen
+  VecXd rhs_, step_;
 };
 
 }  // namespace aakd

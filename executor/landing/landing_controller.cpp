@@ -22,6 +22,10 @@ constexpr EnvelopeOptions kDriverEnvelope{.friction = false};
 /// The request bound of a joint without a rating (URDF effort 0): none.
 constexpr double kUnboundedTorque_Nm = std::numeric_limits<double>::infinity();
 
+/// How long after its plan (s) a run records its timings without allocating: the landing and the 2 s of standing
+/// a simulation judges, with room for the robot path's standing.
+constexpr double kTimingReserve_s = 10;
+
 double elapsed_us(Clock::time_point since) {
   return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
 }
@@ -122,6 +126,10 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
     sample_at(*plan, takeoff_end_s_, sample_);
     liftoff_k_W_ = sample_.h_G.head<3>();
   }
+  // Sized for every foot point up front: the touchdown tick allocates nothing.
+  mpc_input_.contact_p_W.reserve(points_.size());
+  mpc_input_.in_contact.assign(points_.size(), false);
+  wbic_cmd_.contacts.reserve(points_.size());
   mpc_contacts_.assign(points_.size(), false);
   no_contacts_.assign(points_.size(), false);
   support_.assign(points_.size(), false);
@@ -136,6 +144,12 @@ void LandingController::start(const SensorReadings& readings) {
   // backend clock has already run through pre-flight and the ramp.
   clock_offset_s_ = (plan_ != nullptr ? plan_->time[0] : 0.0) - readings.time_s;
   last_time_s_ = readings.time_s + clock_offset_s_;
+  // Room for the plan and kTimingReserve_s after it, so that recording a tick's timing does not allocate.
+  const double plan_s = plan_ != nullptr ? plan_->time[plan_->samples() - 1] - plan_->time[0] : 0.0;
+  const auto ticks = static_cast<std::size_t>((plan_s + kTimingReserve_s) / settings_.period_s);
+  timings_.wbic_us.reserve(ticks);
+  timings_.estimator_us.reserve(ticks);
+  timings_.mpc_us.reserve(ticks);  // at most one solve a tick
 }
 
 void LandingController::update(const SensorReadings& readings, std::span<JointCommand> commands) {
@@ -230,18 +244,22 @@ void LandingController::takeoff(double t_clock, std::span<JointCommand> commands
   const Mat3d R_plan = base_rotation<double>(sample_.q);
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
-  std::vector<Vec3d> forces;
-  for (size_t i = 0; i < points_.size(); ++i) {
+  auto active = [&](size_t i) {
     const int column = plan_contact_of_point_[i];
-    const bool active = column < 0 || sample_.contact_active.size() == 0 || sample_.contact_active[column] != 0;
-    if (!active) continue;
+    return column < 0 || sample_.contact_active.size() == 0 || sample_.contact_active[column] != 0;
+  };
+  int stance = 0;
+  for (size_t i = 0; i < points_.size(); ++i) stance += active(i) ? 1 : 0;
+  cmd.f_des_W.resize(3, stance);
+  for (size_t i = 0; i < points_.size(); ++i) {
+    if (!active(i)) continue;
+    const int column = plan_contact_of_point_[i];
+    cmd.f_des_W.col(static_cast<int>(cmd.contacts.size())) =
+        column >= 0 && plan_->contact_f_W.size() > 0
+            ? Vec3d(plan_->contact_f_W.row(force_knot).segment<3>(3 * column).transpose())
+            : Vec3d::Zero();
     cmd.contacts.push_back(points_[i]);
-    forces.push_back(column >= 0 && plan_->contact_f_W.size() > 0
-                         ? Vec3d(plan_->contact_f_W.row(force_knot).segment<3>(3 * column).transpose())
-                         : Vec3d::Zero());
   }
-  cmd.f_des_W.resize(3, static_cast<int>(forces.size()));
-  for (size_t i = 0; i < forces.size(); ++i) cmd.f_des_W.col(static_cast<int>(i)) = forces[i];
   cmd.track_orientation = true;
   cmd.R_WB_des = R_plan;
   cmd.omega_W_des = sample_.v.size() > 0 ? Vec3d(R_plan * sample_.v.head<3>()) : Vec3d::Zero();
@@ -262,7 +280,11 @@ void LandingController::takeoff(double t_clock, std::span<JointCommand> commands
   }
   cmd.track_posture = true;
   cmd.q_joint_des = sample_.q.tail(n);
-  cmd.qd_joint_des = sample_.v.size() > 0 ? VecXd(sample_.v.tail(n)) : VecXd::Zero(n);
+  if (sample_.v.size() > 0) {
+    cmd.qd_joint_des = sample_.v.tail(n);
+  } else {
+    cmd.qd_joint_des.setZero(n);
+  }
   // The plan's joint accelerations feed the posture task forward (the PD alone lags the push-off). Not the torso's
   // angular or the CoM's acceleration: on the lateral jump's campaign (30 trials) none / q̈ / ω̇ / r̈ / all three
   // gave 67 / 73 / 47 / 20 / 43 %: at liftoff the plan's torso rate jumps within one knot, and following it leaves
@@ -287,7 +309,11 @@ void LandingController::flight(double t, std::span<JointCommand> commands) {
     centroidal_dynamics(model_, data_, q_, v_);
     placement_.place(q_, data_.h_G.tail<3>() / model_.total_mass(), placed_joints_);
   } else {
-    placed_joints_ = in_plan ? VecXd(sample_.q.tail(n)) : target_.joints;  // the placement starts from here
+    if (in_plan) {
+      placed_joints_ = sample_.q.tail(n);  // the placement starts from here
+    } else {
+      placed_joints_ = target_.joints;
+    }
   }
   // The placed legs' rate, so that the PD follows a moving target instead of damping against it (q̇_des = 0 left
   // the hips 0.04–0.07 rad behind the placement at touchdown). Clamped: while the search converges over its first
@@ -332,10 +358,11 @@ void LandingController::update_support() {
 }
 
 void LandingController::solve_mpc(double t) {
-  LandingMpcInput in;
+  LandingMpcInput& in = mpc_input_;
   in.x0 = lumped_state();
   in.inertia_W = data_.I_G.topLeftCorner<3, 3>();
   forward_kinematics(model_, data_, q_);
+  in.contact_p_W.clear();
   for (int c : points_) in.contact_p_W.push_back(point_position(data_, model_.contacts[c].body, model_.contacts[c].p_B));
   in.in_contact = support_;
   double height_sum = 0;
@@ -374,16 +401,13 @@ void LandingController::land(double t, std::span<JointCommand> commands) {
   const int n = model_.n_joints;
   WbicCommand& cmd = wbic_cmd_;
   cmd.contacts.clear();
-  const Mat3X<double> f_mpc = mpc_.has_prediction() ? mpc_.predicted_forces(t)
-                                                    : Mat3X<double>::Zero(3, static_cast<int>(points_.size()));
-  std::vector<int> columns;
+  cmd.f_des_W.resize(3, static_cast<int>(std::count(support_.begin(), support_.end(), true)));
   for (size_t i = 0; i < points_.size(); ++i) {
     if (!support_[i]) continue;
+    cmd.f_des_W.col(static_cast<int>(cmd.contacts.size())) =
+        mpc_.has_prediction() ? mpc_.predicted_force(t, static_cast<int>(i)) : Vec3d::Zero();
     cmd.contacts.push_back(points_[i]);
-    columns.push_back(static_cast<int>(i));
   }
-  cmd.f_des_W.resize(3, static_cast<int>(columns.size()));
-  for (size_t k = 0; k < columns.size(); ++k) cmd.f_des_W.col(static_cast<int>(k)) = f_mpc.col(columns[k]);
 
   const Vec12d x = mpc_.has_prediction() ? mpc_.predicted_state(t) : lumped_state();
   cmd.track_orientation = true;

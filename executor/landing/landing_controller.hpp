@@ -225,6 +225,7 @@ class LandingController : public Controller {
   PhaseMachine phases_;
   Wbic wbic_;
   LandingMpc mpc_;
+  LandingMpcInput mpc_input_;  ///< reused by every solve (no allocation in the loop)
   Data<double> data_;
   FootPlacement placement_;
   VecXd placed_joints_;  ///< the flight's leg placement (warm start of the next tick)

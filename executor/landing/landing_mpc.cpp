@@ -141,13 +141,12 @@ Vec12d LandingMpc::predicted_state(double time_s) const {
   return x;
 }
 
-Mat3X<double> LandingMpc::predicted_forces(double time_s) const {
-  AAKD_DEMAND(has_prediction_, "LandingMpc::predicted_forces before a successful solve");
+Vec3d LandingMpc::predicted_force(double time_s, int contact) const {
+  AAKD_DEMAND(has_prediction_, "LandingMpc::predicted_force before a successful solve");
+  AAKD_DEMAND(contact >= 0 && contact < contact_count_, "LandingMpc::predicted_force: no such contact");
   const int N = settings_.horizon;
   const int k = std::clamp(static_cast<int>(std::floor((time_s - solve_time_s_) / settings_.dt_s)), 0, N - 1);
-  Mat3X<double> f(3, contact_count_);
-  for (int i = 0; i < contact_count_; ++i) f.col(i) = forces_.block<3, 1>(3 * i, k);
-  return f;
+  return forces_.block<3, 1>(3 * contact, k);
 }
 
 }  // namespace aakd

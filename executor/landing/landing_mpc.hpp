@@ -85,8 +85,8 @@ class LandingMpc {
   /// The predicted state [Θ (ZYX), p, ω, ṗ] at controller time t (linear between steps in the error coordinates,
   /// clamped to the horizon).
   Vec12d predicted_state(double time_s) const;
-  /// The predicted forces of the interval containing t (3 × contact_count; zero-order hold).
-  Mat3X<double> predicted_forces(double time_s) const;
+  /// The predicted force of contact i (world, N) over the interval containing t (zero-order hold).
+  Vec3d predicted_force(double time_s, int contact) const;
 
   /// The last QP and its solution, in the error coordinates x = [e, p, ω, ṗ].
   const MpcQpProblem& problem() const { return problem_; }

@@ -52,6 +52,7 @@ PhaseMachine::PhaseMachine(std::vector<int> foot_of_point, PhaseMachineSettings 
       takeoff_end_s_(takeoff_end_s),
       plan_has_flight_(plan_has_flight) {
   for (int f : foot_of_point_) feet_ = std::max(feet_, f + 1);
+  foot_down_.assign(static_cast<size_t>(feet_), false);
   // Standing on the ground at the start of a takeoff: the switches are closed already.
   if (initial == ExecutionPhase::Takeoff) debouncer_.reset(std::vector<bool>(foot_of_point_.size(), true));
 }
@@ -80,7 +81,8 @@ ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_
     }
     case ExecutionPhase::Flight: {
       if (time_s - phase_start_s_ < settings_.min_flight_s) break;
-      std::vector<bool> foot_down(static_cast<size_t>(feet_), false);
+      std::vector<bool>& foot_down = foot_down_;
+      std::fill(foot_down.begin(), foot_down.end(), false);
       bool any = false;
       for (size_t i = 0; i < closed.size(); ++i) {
         if (closed[i]) foot_down[static_cast<size_t>(foot_of_point_[i])] = any = true;

@@ -64,6 +64,7 @@ class PhaseMachine {
 
   std::vector<int> foot_of_point_;
   int feet_ = 0;
+  std::vector<bool> foot_down_;  ///< per foot, this tick (kept: the 500 Hz tick allocates nothing)
   PhaseMachineSettings settings_;
   ContactDebouncer debouncer_;
   ExecutionPhase phase_;

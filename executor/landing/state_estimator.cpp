@@ -21,6 +21,17 @@ StateEstimator::StateEstimator(const Model& model, StateEstimatorSettings settin
   P_ = MatXd::Identity(nx, nx);
   F_ = MatXd::Identity(nx, nx);
   Q_ = MatXd::Zero(nx, nx);
+  FP_ = MatXd::Zero(nx, nx);
+  P_sym_ = MatXd::Zero(nx, nx);
+  // Kinematics of every point, and its no-slip velocity and height when it is in stance.
+  const int m_max = (3 + 3 + 1) * n_points;
+  H_ = MatXd::Zero(m_max, nx);
+  HP_ = MatXd::Zero(m_max, nx);
+  Kt_ = MatXd::Zero(m_max, nx);
+  S_ = MatXd::Zero(m_max, m_max);
+  R_ = MatXd::Zero(m_max, m_max);
+  z_ = VecXd::Zero(m_max);
+  y_ = VecXd::Zero(m_max);
 }
 
 void StateEstimator::leg_kinematics(const SensorReadings& r) {
@@ -58,7 +69,7 @@ void StateEstimator::reset(const SensorReadings& r, const Vec3d& p_WB_guess, con
 }
 
 void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& contact, double dt) {
-  const int n_points = static_cast<int>(points_.size()), nx = static_cast<int>(x_.size());
+  const int n_points = static_cast<int>(points_.size());
   AAKD_DEMAND(static_cast<int>(contact.size()) == n_points, "StateEstimator: contact flags of the wrong size");
   leg_kinematics(r);
   const Mat3d R_WB = base_rotation<double>(q_local_);
@@ -75,7 +86,9 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
     const double s = contact[i] ? settings_.stance_point_noise_m_sqrt_s : settings_.swing_point_noise_m_sqrt_s;
     Q_.diagonal().segment<3>(6 + 3 * i).setConstant(s * s * dt);
   }
-  P_ = F_ * P_ * F_.transpose() + Q_;
+  FP_.noalias() = F_ * P_;
+  P_ = Q_;
+  P_.noalias() += FP_ * F_.transpose();
 
   // Measurements: the no-slip rows of the points in contact whose velocity innovation passes the gate.
   const Mat3d R_velocity = Mat3d::Identity() * std::pow(settings_.stance_velocity_noise_mps, 2);
@@ -100,35 +113,50 @@ void StateEstimator::update(const SensorReadings& r, const std::vector<bool>& co
       ++rejected_total_;
     }
   }
+  // The measurement's rows vary with the points that pass the gate: they fill the top of buffers sized for all of
+  // them, so that the tick allocates nothing.
   const int m = 3 * n_points + 3 * stance + stance;
-  H_.setZero(m, nx);
-  z_.resize(m);
-  R_.setZero(m, m);
+  auto H = H_.topRows(m);
+  auto z = z_.head(m);
+  auto R = R_.topLeftCorner(m, m);
+  H.setZero();
+  R.setZero();
   int row = 0;
   for (int i = 0; i < n_points; ++i) {  // p_i − p = R p_i,B
-    H_.block<3, 3>(row, 0) = -Mat3d::Identity();
-    H_.block<3, 3>(row, 6 + 3 * i) = Mat3d::Identity();
-    z_.segment<3>(row) = rel_W_[i];
-    R_.diagonal().segment<3>(row).setConstant(std::pow(settings_.kinematics_noise_m, 2));
+    H.block<3, 3>(row, 0) = -Mat3d::Identity();
+    H.block<3, 3>(row, 6 + 3 * i) = Mat3d::Identity();
+    z.segment<3>(row) = rel_W_[i];
+    R.diagonal().segment<3>(row).setConstant(std::pow(settings_.kinematics_noise_m, 2));
     row += 3;
   }
   for (int i = 0; i < n_points; ++i) {
     if (!measured_[i]) continue;
-    H_.block<3, 3>(row, 3) = Mat3d::Identity();  // v = −(point velocity with the base at rest)
-    z_.segment<3>(row) = -rel_velocity_W_[i];
-    R_.block<3, 3>(row, row) = R_velocity;
+    H.block<3, 3>(row, 3) = Mat3d::Identity();  // v = −(point velocity with the base at rest)
+    z.segment<3>(row) = -rel_velocity_W_[i];
+    R.block<3, 3>(row, row) = R_velocity;
     row += 3;
-    H_(row, 6 + 3 * i + 2) = 1;  // the point is on the surface under it (piecewise flat: no slope term)
-    z_[row] = settings_.terrain.height_at(x_[6 + 3 * i], x_[6 + 3 * i + 1]);
-    R_(row, row) = std::pow(settings_.height_noise_m, 2);
+    H(row, 6 + 3 * i + 2) = 1;  // the point is on the surface under it (piecewise flat: no slope term)
+    z[row] = settings_.terrain.height_at(x_[6 + 3 * i], x_[6 + 3 * i + 1]);
+    R(row, row) = std::pow(settings_.height_noise_m, 2);
     row += 1;
   }
-  y_ = z_ - H_ * x_;
-  S_ = H_ * P_ * H_.transpose() + R_;
-  K_ = P_ * H_.transpose() * S_.llt().solve(MatXd::Identity(m, m));
-  x_ += K_ * y_;
-  P_ = (MatXd::Identity(nx, nx) - K_ * H_) * P_;
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  auto y = y_.head(m);
+  y = z;
+  y.noalias() -= H * x_;
+  auto HP = HP_.topRows(m);
+  HP.noalias() = H * P_;  // (P Hᵀ)ᵀ: P is symmetric
+  auto S = S_.topLeftCorner(m, m);
+  S = R;
+  S.noalias() += HP * H.transpose();
+  // K = P Hᵀ S⁻¹, as Kᵀ = S⁻¹ H P, factored in place in S's buffer.
+  Eigen::LLT<Eigen::Ref<MatXd>> llt(S);
+  auto Kt = Kt_.topRows(m);
+  Kt = HP;
+  llt.solveInPlace(Kt);
+  x_.noalias() += Kt.transpose() * y;
+  P_.noalias() -= Kt.transpose() * HP;  // (I − K H) P
+  P_sym_ = P_.transpose();
+  P_ = 0.5 * (P_ + P_sym_);
   write_outputs(r);
 }
 

@@ -83,9 +83,9 @@ class StateEstimator {
   std::vector<int> rejected_ticks_;  ///< per point: consecutive ticks its no-slip rows were gated out
   long long rejected_total_ = 0;
   VecXd x_;
-  MatXd P_, F_, Q_, H_, S_, K_;
+  MatXd P_, F_, Q_, FP_, P_sym_;
+  MatXd H_, HP_, Kt_, S_, R_;  ///< sized for every measurement row; a tick uses their top rows
   VecXd z_, y_;
-  MatXd R_;
 };
 
 }  // namespace aakd

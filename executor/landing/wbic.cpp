@@ -30,23 +30,36 @@ Wbic::Wbic(const Model& model, WbicSettings settings)
           kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size()) + model.n_joints),
       qp_problem_(kFloatingBase, kFloatingBase, 0),
       max_contacts_(static_cast<int>(model.foot_contacts().size())) {
+  // A projection's S is as large as its task or the contacts' stacked rows (the posture task: one row per joint).
+  const int largest_projection = std::max(3 * max_contacts_, model.n_joints);
+  if (largest_projection > kMaxProjectionRows) {
+    throw InputError("WBIC: a task or contact set of " + std::to_string(largest_projection) + " rows, at most " +
+                     std::to_string(kMaxProjectionRows) + " (kMaxProjectionRows)");
+  }
   tasks_.resize(kMaxTasks);
+  projections_.resize(2 * (1 + kMaxTasks));  // the contacts and every task, kinematic and acceleration stage
   J_point_.resize(3, model.nv);
   torque_rows_.reserve(static_cast<std::size_t>(model.n_joints));
   tau_uncorrected_.resize(model.n_joints);
 }
 
-void Wbic::pinv_psd(const MatXd& S, MatXd& out) {
-  eig_.compute(S);
-  const auto& lambda = eig_.eigenvalues();
+void Wbic::pinv_psd(Projection& p) {
+  p.eig.compute(p.S);
+  const auto& lambda = p.eig.eigenvalues();
+  const auto& V = p.eig.eigenvectors();
   const double largest = lambda.size() > 0 ? lambda.maxCoeff() : 0.0;
   const double threshold = settings_.pinv_relative_threshold * std::max(largest, 1e-300);
-  out.setZero(S.rows(), S.cols());
-  for (int i = 0; i < lambda.size(); ++i) {
-    if (lambda[i] > threshold) {
-      out.noalias() += (1.0 / lambda[i]) * eig_.eigenvectors().col(i) * eig_.eigenvectors().col(i).transpose();
-    }
-  }
+  // S⁺ = V diag(1/λ_i, or 0 below the threshold) Vᵀ.
+  p.V_scaled = V;
+  for (int i = 0; i < lambda.size(); ++i) p.V_scaled.col(i) *= lambda[i] > threshold ? 1.0 / lambda[i] : 0.0;
+  p.S_pinv.noalias() = p.V_scaled * V.transpose();
+}
+
+void Wbic::descend_null_space(const Projection& p) {
+  N_step_ = I_nv_;
+  N_step_.noalias() -= p.Jbar * p.Jpre;
+  N_next_.noalias() = N_ * N_step_;
+  N_.swap(N_next_);
 }
 
 void Wbic::build_tasks(const VecXd& q, const VecXd& v, const WbicCommand& cmd) {
@@ -80,15 +93,18 @@ void Wbic::build_tasks(const VecXd& q, const VecXd& v, const WbicCommand& cmd) {
     t.Jdot_v = data_.dA_G_v.tail<3>() / model_.total_mass();
     t.error = cmd.com_W_des - data_.com;
     t.xd_des = cmd.comdot_W_des;
-    t.xdd_cmd = cmd.comddot_W_des + k.kp_com * t.error + k.kd_com * (cmd.comdot_W_des - data_.J_com * v);
+    const Vec3d comdot_W = data_.J_com * v;
+    t.xdd_cmd = cmd.comddot_W_des + k.kp_com * t.error + k.kd_com * (cmd.comdot_W_des - comdot_W);
   }
   if (cmd.track_centroidal) {
     Task& t = next(3);
     const Eigen::LLT<Mat3d> I_llt(I_CM);
-    t.J = I_llt.solve(data_.A_G.topRows<3>());
+    t.J = data_.A_G.topRows<3>();
+    I_llt.solveInPlace(t.J);
     t.Jdot_v = I_llt.solve(data_.dA_G_v.head<3>());
     t.xd_des = cmd.centroidal_omega_W_des;
-    t.xdd_cmd = cmd.centroidal_omegadot_W_des + k.kd_centroidal * (cmd.centroidal_omega_W_des - t.J * v);
+    const Vec3d omega_average_W = t.J * v;
+    t.xdd_cmd = cmd.centroidal_omegadot_W_des + k.kd_centroidal * (cmd.centroidal_omega_W_des - omega_average_W);
     t.in_position_stage = false;
   }
   if (cmd.track_posture) {
@@ -105,28 +121,33 @@ void Wbic::kinematic_stage(const VecXd& q, const VecXd& v) {
   (void)v;
   const int nv = model_.nv, n = model_.n_joints;
   // Contact null space N_c = I − J_c⁺ J_c, with J_c⁺ = J_cᵀ (J_c J_cᵀ)⁺.
+  N_ = I_nv_;
   if (J_c_.rows() > 0) {
-    S_.noalias() = J_c_ * J_c_.transpose();
-    pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = J_c_.transpose() * S_pinv_;
-    N_ = I_nv_;
-    N_.noalias() -= Jbar_ * J_c_;
-  } else {
-    N_ = I_nv_;
+    Projection& c = next_projection();
+    c.S.noalias() = J_c_ * J_c_.transpose();
+    pinv_psd(c);
+    c.Jbar.noalias() = J_c_.transpose() * c.S_pinv;
+    N_.noalias() -= c.Jbar * J_c_;
   }
   dq_.setZero(nv);
   qd_cmd_.setZero(nv);
   for (int i = 0; i < task_count_; ++i) {
     const Task& t = tasks_[i];
-    Jpre_.noalias() = t.J * N_;
-    S_.noalias() = Jpre_ * Jpre_.transpose();
-    pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = Jpre_.transpose() * S_pinv_;  // Jpre⁺
-    if (t.in_position_stage) dq_.noalias() += Jbar_ * (t.error - t.J * dq_);
-    qd_cmd_.noalias() += Jbar_ * (t.xd_des - t.J * qd_cmd_);
+    Projection& p = next_projection();
+    p.Jpre.noalias() = t.J * N_;
+    p.S.noalias() = p.Jpre * p.Jpre.transpose();
+    pinv_psd(p);
+    p.Jbar.noalias() = p.Jpre.transpose() * p.S_pinv;  // Jpre⁺
+    if (t.in_position_stage) {
+      p.rhs = t.error;
+      p.rhs.noalias() -= t.J * dq_;
+      dq_.noalias() += p.Jbar * p.rhs;
+    }
+    p.rhs = t.xd_des;
+    p.rhs.noalias() -= t.J * qd_cmd_;
+    qd_cmd_.noalias() += p.Jbar * p.rhs;
     if (i + 1 == task_count_) break;  // no task below the last one needs its null space
-    N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
-    N_.swap(N_next_);
+    descend_null_space(p);
   }
   out_.q_joint_cmd = q.tail(n) + dq_.tail(n);
   out_.qd_joint_cmd = qd_cmd_.tail(n);
@@ -136,29 +157,30 @@ void Wbic::acceleration_stage(const VecXd& v) {
   (void)v;
   const int nv = model_.nv;
   // Contact "task zero": q̈ = J̄_c (−J̇_c v), N = I − J̄_c J_c.
+  qdd_.setZero(nv);
+  N_ = I_nv_;
   if (J_c_.rows() > 0) {
-    MinvJt_.noalias() = M_inv_ * J_c_.transpose();  // M⁻¹Jᵀ once: both S and J̄ use it
-    S_.noalias() = J_c_ * MinvJt_;
-    pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = MinvJt_ * S_pinv_;
-    qdd_.noalias() = Jbar_ * (-Jc_dot_v_);
-    N_ = I_nv_;
-    N_.noalias() -= Jbar_ * J_c_;
-  } else {
-    qdd_.setZero(nv);
-    N_ = I_nv_;
+    Projection& c = next_projection();
+    c.MinvJt.noalias() = M_inv_ * J_c_.transpose();  // M⁻¹Jᵀ once: both S and J̄ use it
+    c.S.noalias() = J_c_ * c.MinvJt;
+    pinv_psd(c);
+    c.Jbar.noalias() = c.MinvJt * c.S_pinv;
+    qdd_.noalias() -= c.Jbar * Jc_dot_v_;
+    N_.noalias() -= c.Jbar * J_c_;
   }
   for (int i = 0; i < task_count_; ++i) {
     const Task& t = tasks_[i];
-    Jpre_.noalias() = t.J * N_;
-    MinvJt_.noalias() = M_inv_ * Jpre_.transpose();
-    S_.noalias() = Jpre_ * MinvJt_;
-    pinv_psd(S_, S_pinv_);
-    Jbar_.noalias() = MinvJt_ * S_pinv_;
-    qdd_.noalias() += Jbar_ * (t.xdd_cmd - t.Jdot_v - t.J * qdd_);
+    Projection& p = next_projection();
+    p.Jpre.noalias() = t.J * N_;
+    p.MinvJt.noalias() = M_inv_ * p.Jpre.transpose();
+    p.S.noalias() = p.Jpre * p.MinvJt;
+    pinv_psd(p);
+    p.Jbar.noalias() = p.MinvJt * p.S_pinv;
+    p.rhs = t.xdd_cmd - t.Jdot_v;
+    p.rhs.noalias() -= t.J * qdd_;
+    qdd_.noalias() += p.Jbar * p.rhs;
     if (i + 1 == task_count_) break;
-    N_next_.noalias() = N_ * (I_nv_ - Jbar_ * Jpre_);
-    N_.swap(N_next_);
+    descend_null_space(p);
   }
   out_.qdd_cmd = qdd_;
 }
@@ -186,9 +208,10 @@ bool Wbic::solve_qp_rows(const WbicCommand& cmd, bool with_torque_rows) {
   p.H.diagonal().tail(3 * nc).setConstant(settings_.weight_reaction_force);
   p.g.setZero();
   // Floating-base rows: M_fb,fb δ_fb − (J_cᵀ)_fb δ_f = −(M q̈_cmd + h − J_cᵀ f_des)_fb.
-  VecXd f_des(3 * nc);
+  VecXd& f_des = f_des_;
+  f_des.resize(3 * nc);
   for (int c = 0; c < nc; ++c) f_des.segment<3>(3 * c) = cmd.f_des_W.col(c);
-  VecXd residual = data_.M.topRows<kFloatingBase>() * out_.qdd_cmd + data_.nle.head<kFloatingBase>();
+  Vec6d residual = data_.M.topRows<kFloatingBase>() * out_.qdd_cmd + data_.nle.head<kFloatingBase>();
   p.A_eq.leftCols<kFloatingBase>() = data_.M.topLeftCorner<kFloatingBase, kFloatingBase>();
   if (nc > 0) {
     residual.noalias() -= J_c_.leftCols<kFloatingBase>().transpose() * f_des;
@@ -269,7 +292,9 @@ const WbicOutput& Wbic::compute(const VecXd& q, const VecXd& v, const WbicComman
   centroidal_dynamics(model_, data_, q, v);
   forward_kinematics(model_, data_, q, v);
   llt_.compute(data_.M);
-  M_inv_ = llt_.solve(I_nv_);
+  M_inv_ = I_nv_;
+  llt_.solveInPlace(M_inv_);
+  projection_count_ = 0;
 
   J_c_.resize(3 * nc, nv);
   Jc_dot_v_.resize(3 * nc);
@@ -286,7 +311,9 @@ const WbicOutput& Wbic::compute(const VecXd& q, const VecXd& v, const WbicComman
   solve_qp(cmd);
 
   // Full inverse dynamics: τ = (M q̈ + h − J_cᵀ f)_joints.
-  VecXd tau = data_.M * out_.qdd + data_.nle;
+  VecXd& tau = tau_;
+  tau = data_.nle;
+  tau.noalias() += data_.M * out_.qdd;
   for (int i = 0; i < nc; ++i) tau.noalias() -= J_c_.middleRows<3>(3 * i).transpose() * out_.f_W.col(i);
   out_.tau_ff = tau.tail(n);
   return out_;

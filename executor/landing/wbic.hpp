@@ -100,7 +100,12 @@ struct WbicOutput {
   bool solved() const { return qp_status == QpStatus::Solved; }
 };
 
-/// Preallocated WBIC for one model; compute() is the 500 Hz tick.
+/// The most rows a WBIC task or the stacked contacts may have (3 per foot contact point; the posture task one per
+/// joint): the bound of its projections' fixed-capacity matrices.
+inline constexpr int kMaxProjectionRows = 24;
+
+/// Preallocated WBIC for one model; compute() is the 500 Hz tick, and allocates nothing once the task and contact
+/// sets have been seen.
 class Wbic {
  public:
   Wbic(const Model& model, WbicSettings settings = {});
@@ -133,19 +138,37 @@ class Wbic {
   /// One QP, with or without the torque rows of torque_rows_; false when it does not solve.
   bool solve_qp_rows(const WbicCommand& command, bool with_torque_rows);
 
-  /// Pseudo-inverse of the symmetric positive semidefinite S (thresholded eigen-decomposition).
-  void pinv_psd(const MatXd& S, MatXd& out);
+  /// S of a projection: bounded at compile time, so that its eigen-decomposition (whose Householder workspace
+  /// Eigen creates in every compute()) lives in the object instead of on the heap.
+  using ProjectionMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxProjectionRows,
+                                         kMaxProjectionRows>;
+  /// The workspace of one null-space projection (the contacts' or a task's, in either stage). Each projection of a
+  /// tick has its own, so that their sizes, which differ, stay put from tick to tick and nothing is reallocated.
+  struct Projection {
+    ProjectionMatrix S, S_pinv, V_scaled;  ///< V_scaled: S's eigenvectors over their eigenvalues
+    Eigen::SelfAdjointEigenSolver<ProjectionMatrix> eig;
+    MatXd Jpre, Jbar, MinvJt;
+    VecXd rhs;  ///< the task's right-hand side before J̄
+  };
+  Projection& next_projection() { return projections_[static_cast<std::size_t>(projection_count_++)]; }
+  /// Pseudo-inverse of the symmetric positive semidefinite p.S into p.S_pinv (thresholded eigen-decomposition).
+  void pinv_psd(Projection& p);
+  /// N ← N (I − J̄ J_pre): the null space below the projection p.
+  void descend_null_space(const Projection& p);
 
   const Model& model_;
   WbicSettings settings_;
   Data<double> data_;
   Eigen::LLT<MatXd> llt_;
-  MatXd M_inv_, J_c_, N_, N_next_, Jpre_, Jbar_, S_, S_pinv_, I_nv_, MinvJt_;
+  MatXd M_inv_, J_c_, N_, N_next_, N_step_, I_nv_;
   VecXd Jc_dot_v_, dq_, qd_cmd_, qdd_;
   Mat3X<double> J_point_;
   std::vector<Task> tasks_;
   int task_count_ = 0;
-  Eigen::SelfAdjointEigenSolver<MatXd> eig_;
+  std::vector<Projection> projections_;  ///< the contacts' and each task's, in both stages
+  int projection_count_ = 0;             ///< used this tick
+  VecXd f_des_;                          ///< dim 3·contacts: the command's forces, stacked
+  VecXd tau_;                            ///< dim nv: the inverse dynamics of the result
   DenseQpSolver qp_;
   DenseQp qp_problem_;
   std::vector<int> torque_rows_;  ///< joints whose torque bounds enter the QP this tick

@@ -16,3 +16,4 @@ aakd_test(test_execute_terrain SOURCES test_execute_terrain.cpp LIBS aakd_execut
 if(TARGET test_execute_terrain AND TARGET aakd)
   add_dependencies(test_execute_terrain aakd)
 endif()
+aakd_test(test_landing_tick_allocations SOURCES test_tick_allocations.cpp LIBS aakd_executor)

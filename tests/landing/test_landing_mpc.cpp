@@ -92,7 +92,9 @@ TEST(LandingMpc, PredictionIsSampledInTime) {
   EXPECT_LT((mpc.predicted_state(2.15).head<3>() - roll_pitch_yaw_of(Mat3d(R_ref * so3_exp<double>(e_mid)))).norm(),
             1e-12);
   EXPECT_LT((mpc.predicted_state(99.0).tail<9>() - sol.states.col(settings.horizon).tail(9)).norm(), 1e-12);
-  EXPECT_LT((mpc.predicted_forces(2.15).reshaped() - sol.forces.col(1)).norm(), 1e-12);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT((mpc.predicted_force(2.15, i) - sol.forces.col(1).segment<3>(3 * i)).norm(), 1e-12);
+  }
 }
 
 TEST(LandingMpc, ContactsOffCarryNoForce) {
