@@ -1,15 +1,23 @@
-// The landing controller's 500 Hz tick allocates no heap memory once its workspaces have their sizes: on the robot
-// the tick runs under SCHED_FIFO with the memory locked, where an allocation can take a page fault or a lock. Every
-// malloc of the test binary (operator new and Eigen's dynamic matrices alike) is counted while a tick runs; the first
-// tick of a phase and a tick whose contact set changed may size workspaces, every other tick must allocate nothing.
-// Before (session 9): 83 allocations per landing tick, 10 in flight.
+// The landing controller's 500 Hz tick allocates no heap memory once its workspaces have their sizes, and neither
+// does the robot backend's tick around it: on the robot the tick runs under SCHED_FIFO with the memory locked, where
+// an allocation can take a page fault or a lock. Every malloc of the test binary (operator new and Eigen's dynamic
+// matrices alike) is counted while a tick runs; the first tick of a phase and a tick whose contact set changed may
+// size workspaces, every other tick must allocate nothing. Before (session 9): 83 allocations per landing tick, 10
+// in flight.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include <filesystem>
+
+#include "executor/can/imu.hpp"
+#include "executor/can/mit_protocol.hpp"
+#include "executor/can/virtual_bus.hpp"
 #include "executor/landing/landing_controller.hpp"
+#include "executor/robot/robot_backend.hpp"
+#include "executor/robot/robot_config.hpp"
 #include "executor/sim/sensors.hpp"
 #include "executor/sim/simulator.hpp"
 #include "landing_test_models.hpp"
@@ -116,6 +124,109 @@ TEST(TickAllocations, TakeoffOfAPlanAllocatesNothing) {
   controller.set_actuators(landing_humanoid_actuators());
   const std::vector<int> ticks = expect_quiet_ticks(sim, controller, 1.5);
   EXPECT_GT(ticks[static_cast<int>(ExecutionPhase::Takeoff)], 400);
+}
+
+TEST(TickAllocations, TheRobotBackendsTickAndFramesAllocateNothing) {
+  // The backend with the landing controller holding a standing plan, on virtual buses answered by ideal motors
+  // (each reply reports the commanded position), a level IMU and closed foot switches; the log is written. Counted:
+  // the backend's tick and its handling of every received frame, once the safety state has held for a tick.
+  if (!AAKD_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc";
+  const Model& model = landing_humanoid();
+  const RobotConfig config =
+      load_robot_config(std::string(AAKD_SOURCE_DIR) + "/models/robots/mit_humanoid.robot.yaml", model);
+  const VecXd q0 = crouched_configuration(model, 0);
+  constexpr int kKnots = 41;
+  constexpr double kKnot_s = 0.025;
+  const Trajectory plan = testing::still_plan(model, q0, kKnots, kKnots, kKnot_s);
+  LandingController controller(model, &plan, landing_target_of(plan), q0.head<3>(), Vec3d::Zero());
+  CanBusGroup host;
+  std::vector<VirtualBus> buses;
+  buses.reserve(config.buses.size());
+  std::vector<std::unique_ptr<VirtualBusEndpoint>> motors;
+  for (const BusConfig& b : config.buses) {
+    buses.emplace_back(b.name);
+    host.add(buses.back().connect("host"));
+    motors.push_back(buses.back().connect("motors"));
+  }
+  RobotRunOptions options;
+  options.start_pose = q0.tail(model.n_joints);
+  options.duration_s = 1.0;
+  options.handle_signals = false;
+  options.log_path = std::filesystem::path(::testing::TempDir()) / "aakd_tick_allocations_robot.csv";
+  std::filesystem::remove(options.log_path);
+  std::filesystem::remove(std::filesystem::path(options.log_path).replace_extension(".meta.json"));
+  std::vector<double> position(config.motors.size());
+  for (std::size_t j = 0; j < config.motors.size(); ++j) {
+    position[j] = motor_position(config.motors[j], options.start_pose[static_cast<Eigen::Index>(j)]);
+  }
+  RobotBackend backend(config, model, host, controller, options);
+  const auto serve_motors = [&](int tick) {
+    ImuSample level;
+    level.a_B = Vec3d(0, 0, -model.gravity.z());
+    for (const CanFrame& f : encode_imu_frames(level, static_cast<std::uint8_t>(tick), config.imu.base_id)) {
+      motors[config.imu.bus]->send(f);
+    }
+    motors[config.contacts.bus]->send(
+        contact_switch_frame(std::vector<bool>(model.foot_contacts().size(), true), config.contacts.id));
+    for (std::size_t b = 0; b < motors.size(); ++b) {
+      while (auto f = motors[b]->receive(std::chrono::microseconds::zero())) {
+        for (std::size_t j = 0; j < config.motors.size(); ++j) {
+          const JointMotor& m = config.motors[j];
+          if (m.bus != b || m.motor_id != f->id) continue;
+          if (auto c = decode_command(*f, m.protocol.ranges)) position[j] = c->position_rad;
+          MotorReply reply;
+          reply.motor_id = static_cast<std::uint8_t>(m.motor_id);
+          reply.position_rad = position[j];
+          reply.voltage_V = 0.5 * (config.safety.min_bus_voltage_V + config.safety.max_bus_voltage_V);
+          motors[b]->send(encode_reply(reply, m.protocol));
+        }
+      }
+    }
+  };
+  // Each iteration's mallocs (the frames before and after the tick, and the tick), counted when neither it nor the
+  // iteration before changed the safety state or the controller's phase and contacts: the first ticks of the ramp,
+  // of the controller (its start) and of the damping, and the landing at the plan's end, size their workspaces.
+  long iteration_mallocs = 0, counted_mallocs = 0;
+  const auto counted = [&](auto&& call) {
+    g_mallocs = 0;
+    g_counting = true;
+    call();
+    g_counting = false;
+    iteration_mallocs += g_mallocs;
+  };
+  const auto drain = [&](double t) {
+    while (auto r = host.receive_any(std::chrono::microseconds::zero())) {
+      counted([&] { backend.on_frame(r->bus, r->frame, t); });
+    }
+  };
+  backend.begin(0);
+  int steady_ticks = 0, unchanged_iterations = 0;
+  SafetyState previous = backend.state();
+  ExecutionPhase previous_phase = controller.phase();
+  std::vector<int> previous_contacts;
+  for (int k = 0; !backend.done() && k < 5000; ++k) {
+    const double t = k * config.control_period_s;
+    iteration_mallocs = 0;
+    serve_motors(k);
+    drain(t);
+    counted([&] { backend.tick(t, 0, std::nullopt); });
+    serve_motors(k);
+    drain(t);
+    const bool unchanged = backend.state() == previous && controller.phase() == previous_phase &&
+                           controller.wbic_command().contacts == previous_contacts;
+    unchanged_iterations = unchanged ? unchanged_iterations + 1 : 0;
+    if (unchanged_iterations >= 2) {
+      counted_mallocs += iteration_mallocs;
+      ++steady_ticks;
+    }
+    previous = backend.state();
+    previous_phase = controller.phase();
+    previous_contacts = controller.wbic_command().contacts;
+  }
+  const RobotRunResult result = backend.finish();
+  EXPECT_TRUE(result.completed()) << to_string(result.reason) << ": " << result.detail;
+  EXPECT_GT(steady_ticks, 1000);
+  EXPECT_EQ(counted_mallocs, 0);
 }
 
 }  // namespace
