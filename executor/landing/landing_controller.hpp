@@ -112,7 +112,7 @@ struct LandingControllerSettings {
   /// For a plan whose liftoff angular momentum k is at least pushoff_extension_momentum_Nms, the takeoff goes on at
   /// the liftoff's references while a foot is down and the robot's momentum along k is more than
   /// pushoff_extension_tolerance_Nms short of |k| (at most PhaseMachineSettings::max_pushoff_extension_s). Front flip
-  /// k_y at liftoff 9.86 → 11.79 of 11.57 N·m·s. Not for the others (spin 3.8, jumps ≤ 1.3 N·m·s): held for every
+  /// k_y at liftoff 9.86 → 11.96 of 11.57 N·m·s, back flip −10.07 → −11.97 of −11.80. Not for the others (spin 3.8, jumps ≤ 1.3 N·m·s): held for every
   /// plan, the liftoff's forces tip the jumps over (campaigns 0–32 %).
   double pushoff_extension_momentum_Nms = 5;
   double pushoff_extension_tolerance_Nms = 0.1;

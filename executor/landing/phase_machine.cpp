@@ -81,18 +81,17 @@ ExecutionPhase PhaseMachine::update(double time_s, const std::vector<bool>& raw_
     }
     case ExecutionPhase::Flight: {
       if (time_s - phase_start_s_ < settings_.min_flight_s) break;
-      std::vector<bool>& foot_down = foot_down_;
-      std::fill(foot_down.begin(), foot_down.end(), false);
+      std::fill(foot_down_.begin(), foot_down_.end(), false);
       bool any = false;
       for (size_t i = 0; i < closed.size(); ++i) {
-        if (closed[i]) foot_down[static_cast<size_t>(foot_of_point_[i])] = any = true;
+        if (closed[i]) foot_down_[static_cast<size_t>(foot_of_point_[i])] = any = true;
       }
       if (!any) {
         first_contact_s_ = -1;
         break;
       }
       if (first_contact_s_ < 0) first_contact_s_ = time_s;
-      const bool every_foot = std::all_of(foot_down.begin(), foot_down.end(), [](bool b) { return b; });
+      const bool every_foot = std::all_of(foot_down_.begin(), foot_down_.end(), [](bool b) { return b; });
       if (every_foot || time_s - first_contact_s_ >= settings_.single_foot_timeout_s) {
         enter(ExecutionPhase::Landing, time_s);
         touchdown_s_ = time_s;

@@ -7,10 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
-
-#include <filesystem>
 
 #include "executor/can/imu.hpp"
 #include "executor/can/mit_protocol.hpp"
