@@ -182,6 +182,117 @@ class CentroidalDynamics final : public KnotConstraint {
 };
 
 // ---------------------------------------------------------------------------------------------------------------
+/// The angular momentum about the centre of the feet at touchdown, along an axis: L_c = a · (h + m (r − c̄) × ṙ) at
+/// the last knot, c̄ the mean of the contact points. The impact's impulses act at the feet, so L_c is what the body
+/// keeps about them once they stop: it pivots over its feet with it. A flip that lands on the plan's terminal
+/// orientation alone carries its whole flight momentum about the feet (front flip: +8.8 N·m·s) and tips over them.
+/// Bilinear in (r − c̄) and ṙ.
+class TouchdownPivot final : public ConstraintSet {
+ public:
+  TouchdownPivot(const KdContext& ctx, const Vec3d& axis_W, double lower_Nms, double upper_Nms)
+      : ConstraintSet("touchdown_pivot", 1),
+        ctx_(ctx),
+        axis_(axis_W),
+        lower_(lower_Nms),
+        upper_(upper_Nms),
+        last_(ctx.plan->num_knots - 1),
+        mass_(ctx.model->total_mass()) {
+    const int nc = ctx.n_contacts();
+    declare_jacobian(ctx.vars.h).declare_dense(0, 3 * last_, 1, 3);
+    declare_jacobian(ctx.vars.com).declare_dense(0, 3 * last_, 1, 3);
+    declare_jacobian(ctx.vars.com_vel).declare_dense(0, 3 * last_, 1, 3);
+    declare_jacobian(ctx.vars.contact_p).declare_dense(0, 3 * nc * last_, 1, 3 * nc);
+    declare_hessian(ctx.vars.com_vel, ctx.vars.com).declare_dense(3 * last_, 3 * last_, 3, 3);
+    declare_hessian(ctx.vars.contact_p, ctx.vars.com_vel).declare_dense(3 * nc * last_, 3 * last_, 3 * nc, 3);
+  }
+  int knot_of_row(int) const override { return last_; }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower[0] = lower_;
+    upper[0] = upper_;
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const Vec3d arm = com(x) - feet_centre(x);
+    g[0] = axis_.dot(x[ctx_.vars.h].segment<3>(3 * last_) + mass_ * arm.cross(com_vel(x)));
+  }
+  void jacobian(const VariableValues& x, BlockSet& J) const override {
+    // a · (u × v) = u · (v × a) = v · (a × u), u = r − c̄.
+    const int nc = ctx_.n_contacts();
+    const Vec3d d_arm = mass_ * com_vel(x).cross(axis_);
+    J(ctx_.vars.h).set_block(0, 3 * last_, axis_.transpose());
+    J(ctx_.vars.com).set_block(0, 3 * last_, d_arm.transpose());
+    J(ctx_.vars.com_vel).set_block(0, 3 * last_, Vec3d(mass_ * axis_.cross(com(x) - feet_centre(x))).transpose());
+    for (int i = 0; i < nc; ++i) J(ctx_.vars.contact_p).set_block(0, 3 * (nc * last_ + i), -d_arm.transpose() / nc);
+  }
+  void hessian(const VariableValues&, Eigen::Ref<const VecXd> lambda, BlockSet& H) const override {
+    // ∂²/∂v∂u of a · (u × v) = [a]× (rows v, columns u).
+    const int nc = ctx_.n_contacts();
+    const Mat3d vu = lambda[0] * mass_ * skew<double>(axis_);
+    add_dense(H(ctx_.vars.com_vel, ctx_.vars.com), 3 * last_, 3 * last_, vu);
+    for (int i = 0; i < nc; ++i) {
+      add_dense(H(ctx_.vars.contact_p, ctx_.vars.com_vel), 3 * (nc * last_ + i), 3 * last_,
+                Mat3d(vu.transpose() / -nc));
+    }
+  }
+
+ private:
+  Vec3d com(const VariableValues& x) const { return x[ctx_.vars.com].segment<3>(3 * last_); }
+  Vec3d com_vel(const VariableValues& x) const { return x[ctx_.vars.com_vel].segment<3>(3 * last_); }
+  Vec3d feet_centre(const VariableValues& x) const {
+    const int nc = ctx_.n_contacts();
+    return x[ctx_.vars.contact_p].segment(3 * nc * last_, 3 * nc).reshaped(3, nc).rowwise().mean();
+  }
+  KdContext ctx_;
+  Vec3d axis_;
+  double lower_, upper_;
+  int last_;
+  double mass_;
+};
+
+/// The feet's horizontal speed at touchdown, |c_i,T − c_i,T−1| / dt ≤ v per axis (world x, y), per contact point:
+/// a foot that strikes the ground sweeping is stopped by friction in one tick, and the robot trips over it. Linear.
+class TouchdownFootSpeed final : public ConstraintSet {
+ public:
+  TouchdownFootSpeed(const KdContext& ctx, double max_speed_mps)
+      : ConstraintSet("touchdown_foot_speed", 2 * ctx.n_contacts()),
+        ctx_(ctx),
+        max_step_m_(max_speed_mps * ctx.plan->dt),
+        last_(ctx.plan->num_knots - 1) {
+    provide_zero_hessian();
+    SparseBlock& b = declare_jacobian(ctx.vars.contact_p);
+    for (int i = 0; i < ctx.n_contacts(); ++i) {
+      b.declare_diagonal(2 * i, column(last_, i), 2);
+      b.declare_diagonal(2 * i, column(last_ - 1, i), 2);
+    }
+  }
+  int knot_of_row(int) const override { return last_; }
+  void bounds(Eigen::Ref<VecXd> lower, Eigen::Ref<VecXd> upper) const override {
+    lower.setConstant(-max_step_m_);
+    upper.setConstant(max_step_m_);
+  }
+  void values(const VariableValues& x, Eigen::Ref<VecXd> g) const override {
+    const auto c = x[ctx_.vars.contact_p];
+    for (int i = 0; i < ctx_.n_contacts(); ++i) {
+      g.segment<2>(2 * i) = c.segment<2>(column(last_, i)) - c.segment<2>(column(last_ - 1, i));
+    }
+  }
+  void jacobian(const VariableValues&, BlockSet& J) const override {
+    SparseBlock& b = J(ctx_.vars.contact_p);
+    for (int i = 0; i < ctx_.n_contacts(); ++i) {
+      for (int a = 0; a < 2; ++a) {
+        b.at(2 * i + a, column(last_, i) + a) = 1;
+        b.at(2 * i + a, column(last_ - 1, i) + a) = -1;
+      }
+    }
+  }
+
+ private:
+  int column(int k, int i) const { return 3 * (ctx_.n_contacts() * k + i); }
+  KdContext ctx_;
+  double max_step_m_;
+  int last_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
 /// r = CoM(q), c_i = FK_i(q), h = A_CAM(q) v: the centroidal variables agree with the configuration.
 class KinematicAgreement final : public KnotConstraint {
  public:
@@ -1172,6 +1283,14 @@ std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx) {
   return std::make_unique<KinematicAgreement>(ctx);
 }
 std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx) { return std::make_unique<Integration>(ctx); }
+
+std::unique_ptr<ConstraintSet> make_touchdown_pivot(const KdContext& ctx, const Vec3d& axis_W, double lower_Nms,
+                                                    double upper_Nms) {
+  return std::make_unique<TouchdownPivot>(ctx, axis_W, lower_Nms, upper_Nms);
+}
+std::unique_ptr<ConstraintSet> make_touchdown_foot_speed(const KdContext& ctx, double max_speed_mps) {
+  return std::make_unique<TouchdownFootSpeed>(ctx, max_speed_mps);
+}
 
 std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx) {
   std::vector<std::pair<int, int>> pairs;

@@ -43,6 +43,12 @@ std::unique_ptr<ConstraintSet> make_kinematic_agreement(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_integration(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_stationary_contacts(const KdContext& ctx);
 std::unique_ptr<ConstraintSet> make_friction_pyramid(const KdContext& ctx, double mu);
+/// Terminal: the angular momentum about the centre of the contact points along axis_W (unit, world) within
+/// [lower, upper] N·m·s at touchdown.
+std::unique_ptr<ConstraintSet> make_touchdown_pivot(const KdContext& ctx, const Vec3d& axis_W, double lower_Nms,
+                                                    double upper_Nms);
+/// Terminal: every contact point's horizontal speed over the last knot at most max_speed_mps per world axis.
+std::unique_ptr<ConstraintSet> make_touchdown_foot_speed(const KdContext& ctx, double max_speed_mps);
 /// Per planted foot (all its points in stance) and knot: each point carries at least `share` of the foot's normal
 /// load, which keeps the centre of pressure off the foot's edges.
 std::unique_ptr<ConstraintSet> make_foot_pressure_margin(const KdContext& ctx, const std::vector<LegChain>& legs,

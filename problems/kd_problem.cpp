@@ -445,6 +445,11 @@ KdProblem::KdProblem(const Model& model, const MotionSpec& spec, const JointActu
   nlp_.add_constraint(make_integration(ctx));
   nlp_.add_constraint(make_stationary_contacts(ctx));
   nlp_.add_constraint(make_friction_pyramid(ctx, spec.terrain.friction * spec.friction_margin));
+  if (spec.has_touchdown_pivot()) {
+    nlp_.add_constraint(make_touchdown_pivot(ctx, spec.rotation_axis_W, spec.touchdown_pivot_Nms[0],
+                                             spec.touchdown_pivot_Nms[1]));
+  }
+  if (spec.touchdown_foot_speed_mps > 0) nlp_.add_constraint(make_touchdown_foot_speed(ctx, spec.touchdown_foot_speed_mps));
   if (spec.foot_pressure_share > 0) nlp_.add_constraint(make_foot_pressure_margin(ctx, legs_, spec.foot_pressure_share));
   if (actuators) {
     nlp_.add_constraint(make_torque_model(ctx, legs_, torque_pairs_, torque_scale_, spec.actuator_inertia));

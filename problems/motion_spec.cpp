@@ -156,6 +156,17 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
   }
   spec.landing_posture = posture(terminal, "posture");
   spec.posture_tolerance = positive(terminal, "posture_tolerance_rad", spec.posture_tolerance);
+  if (terminal.has("touchdown")) {
+    YamlMap td = terminal.map("touchdown");
+    if (td.has("pivot_momentum_Nms")) {
+      spec.touchdown_pivot_Nms = fixed_vector<2>(td, "pivot_momentum_Nms", spec.touchdown_pivot_Nms);
+      if (!spec.has_touchdown_pivot()) {
+        throw InputError(td.where("pivot_momentum_Nms") + "expected [lower, upper] with lower <= upper");
+      }
+    }
+    if (td.has("foot_speed_mps")) spec.touchdown_foot_speed_mps = positive(td, "foot_speed_mps", 0.0);
+    td.finish();
+  }
   terminal.finish();
 
   if (root.has("terrain")) {

@@ -26,7 +26,8 @@ const std::filesystem::path kMotions = kSource / "problems/motions";
 const std::filesystem::path kRobot = kSource / "models/robots/mit_humanoid.urdf";
 
 /// A short flip (3 stance + 2 flight knot intervals) keeps the finite-difference check to a few seconds.
-/// "aakd+" is AAKD with the optional terms on: interval-start torques and the feet's pressure margin.
+/// "aakd+" is AAKD with the optional terms on: interval-start torques, the feet's pressure margin and the touchdown's
+/// pivot momentum and foot speed.
 MotionSpec short_spec(const std::string& variant) {
   const bool extras = variant == "aakd+";
   const std::string planner = extras ? "aakd" : variant;
@@ -39,7 +40,11 @@ MotionSpec short_spec(const std::string& variant) {
   replace("duration_s: 0.35", "duration_s: 0.075");
   replace("duration_s: 0.45", "duration_s: 0.05");
   replace("planner: aakd", "planner: " + planner);
-  if (extras) replace("knot_dt_s:", "interval_start_torques: true\nfoot_pressure_share: 0.2\nknot_dt_s:");
+  if (extras) {
+    replace("knot_dt_s:", "interval_start_torques: true\nfoot_pressure_share: 0.2\nknot_dt_s:");
+    replace("posture_tolerance_rad: 0.4",
+            "posture_tolerance_rad: 0.4\n  touchdown: {pivot_momentum_Nms: [0, 2], foot_speed_mps: 1.5}");
+  }
   return parse_motion_spec(text, "short_flip.yaml", kMotions);
 }
 
@@ -65,7 +70,9 @@ TEST_P(Formulation, EveryTermMatchesFiniteDifferences) {
     const auto& pairs = problem.torque_pairs();
     ASSERT_TRUE(std::any_of(pairs.begin(), pairs.end(), [](const TorquePair& p) { return p.configuration_knot != p.knot; }));
     const auto& terms = problem.nlp().constraints();
-    ASSERT_TRUE(std::any_of(terms.begin(), terms.end(), [](const auto& c) { return c->name() == "foot_pressure_margin"; }));
+    for (const std::string name : {"foot_pressure_margin", "touchdown_pivot", "touchdown_foot_speed"}) {
+      ASSERT_TRUE(std::any_of(terms.begin(), terms.end(), [&](const auto& c) { return c->name() == name; })) << name;
+    }
   }
   // A random point near the reference: derivatives must hold everywhere, not only at the initial guess.
   std::mt19937 rng(3);
@@ -151,6 +158,70 @@ TEST(Formulation, FootPressureMarginKeepsEachPointsShareOfItsFoot) {
   EXPECT_NEAR(heel_only.maxCoeff(), (1 - kShare) * kLoad_N, 1e-9);
   const VecXd even = rows_with(kLoad_N / 2, kLoad_N / 2);
   EXPECT_NEAR(even.minCoeff(), (0.5 - kShare) * kLoad_N, 1e-9);
+}
+
+/// The constraint set of `problem` called `name`.
+const ConstraintSet& constraint_named(const KdProblem& problem, const std::string& name) {
+  const auto& terms = problem.nlp().constraints();
+  const auto it = std::find_if(terms.begin(), terms.end(), [&](const auto& c) { return c->name() == name; });
+  if (it == terms.end()) throw std::runtime_error("no constraint " + name);
+  return **it;
+}
+
+TEST(Formulation, TouchdownPivotIsTheAngularMomentumAboutTheFeet) {
+  // Front-flip-like touchdown: k_y 11 N·m·s, the CoM 0.5 m above and 0.2 m behind the feet's centre, falling at
+  // 2.4 m/s while moving forward at 0.2 m/s. About the feet: k_y + m ((r − c̄)_z v_x − (r − c̄)_x v_z)
+  // = 11 + m (0.5 · 0.2 − 0.2 · 2.4).
+  ShortAakdProblem p;
+  const KdProblem& problem = p.problem;
+  const Problem& nlp = problem.nlp();
+  const ConstraintSet& pivot = constraint_named(problem, "touchdown_pivot");
+  ASSERT_EQ(pivot.num_rows(), 1);
+  const int last = problem.knots().num_knots - 1, nc = static_cast<int>(problem.knots().contacts.size());
+  const Vec3d feet_centre(0.3, 0.05, 0.0), arm(-0.2, 0.0, 0.5), k(0.4, 11.0, -0.3), v(0.2, 0.1, -2.4);
+  VecXd x = nlp.initial_point();
+  const int c0 = nlp.variable_offset(problem.ids().contact_p) + 3 * nc * last;
+  for (int i = 0; i < nc; ++i) {  // spread the points about their centre
+    const double side = i % 2 == 0 ? 1 : -1, end = i < 2 ? 1 : -1;
+    x.segment<3>(c0 + 3 * i) = feet_centre + Vec3d(0.1 * end, 0.1 * side, 0.0);
+  }
+  x.segment<3>(nlp.variable_offset(problem.ids().com) + 3 * last) = feet_centre + arm;
+  x.segment<3>(nlp.variable_offset(problem.ids().com_vel) + 3 * last) = v;
+  x.segment<3>(nlp.variable_offset(problem.ids().h) + 3 * last) = k;
+  VecXd g(1);
+  pivot.values(nlp.view(x.data()), g);
+  const double m = p.model.total_mass();
+  EXPECT_NEAR(g[0], 11.0 + m * (0.5 * 0.2 - 0.2 * 2.4), 1e-9);
+  VecXd lower(1), upper(1);
+  pivot.bounds(lower, upper);
+  EXPECT_EQ(lower[0], 0);
+  EXPECT_EQ(upper[0], 2);
+}
+
+TEST(Formulation, TouchdownFootSpeedBoundsEachPointsLastStep) {
+  // Rows: each point's horizontal step over the last knot, bounded by the speed times the knot spacing.
+  ShortAakdProblem p;
+  const KdProblem& problem = p.problem;
+  const Problem& nlp = problem.nlp();
+  const ConstraintSet& speed = constraint_named(problem, "touchdown_foot_speed");
+  const int last = problem.knots().num_knots - 1, nc = static_cast<int>(problem.knots().contacts.size());
+  ASSERT_EQ(speed.num_rows(), 2 * nc);
+  VecXd x = nlp.initial_point();
+  const int c0 = nlp.variable_offset(problem.ids().contact_p);
+  const Vec3d step(0.05, -0.02, -0.3);  // the vertical step is free
+  for (int i = 0; i < nc; ++i) {
+    x.segment<3>(c0 + 3 * (nc * last + i)) = x.segment<3>(c0 + 3 * (nc * (last - 1) + i)) + step;
+  }
+  VecXd g(2 * nc), lower(2 * nc), upper(2 * nc);
+  speed.values(nlp.view(x.data()), g);
+  speed.bounds(lower, upper);
+  const double max_step_m = 1.5 * problem.knots().dt;
+  for (int i = 0; i < nc; ++i) {
+    EXPECT_NEAR(g[2 * i], step.x(), 1e-12);
+    EXPECT_NEAR(g[2 * i + 1], step.y(), 1e-12);
+  }
+  EXPECT_NEAR(upper.maxCoeff(), max_step_m, 1e-12);
+  EXPECT_NEAR(lower.minCoeff(), -max_step_m, 1e-12);
 }
 
 TEST(Formulation, SagittalBaseHoldsRollYawAndLateralPosition) {
@@ -395,6 +466,12 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
   expect_spec_error("friction: 0.8", "friction: 0.8\nfoot_pressure_share: 0.5",
                     {"bad.yaml:", "foot_pressure_share", "share in [0, 0.5)"});
   expect_spec_error("friction: 0.8", "friction: 0.8\nsagittal_base: planar", {"bad.yaml:", "sagittal_base"});
+  expect_spec_error("posture_tolerance_rad: 0.4", "posture_tolerance_rad: 0.4\n  touchdown: {pivot_momentum_Nms: [2, 0]}",
+                    {"bad.yaml:", "pivot_momentum_Nms", "lower <= upper"});
+  expect_spec_error("posture_tolerance_rad: 0.4", "posture_tolerance_rad: 0.4\n  touchdown: {foot_speed_mps: -1}",
+                    {"bad.yaml:", "foot_speed_mps"});
+  expect_spec_error("posture_tolerance_rad: 0.4", "posture_tolerance_rad: 0.4\n  touchdown: {pivot: 1}",
+                    {"bad.yaml:18", "unknown field 'terminal.touchdown.pivot'"});
 }
 
 TEST(MotionSpecFile, SagittalBaseNeedsATaskInThePlane) {
