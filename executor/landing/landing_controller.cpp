@@ -297,8 +297,13 @@ void LandingController::takeoff(double t_clock, std::span<JointCommand> commands
   send_wbic(commands);
 }
 
-void LandingController::flight(double t, std::span<JointCommand> commands) {
+void LandingController::flight(double t_clock, std::span<JointCommand> commands) {
   const int n = model_.n_joints;
+  // The plan's flight starts where the run's does: a push-off extension ends the takeoff up to
+  // max_pushoff_extension_s after the plan's liftoff, and by the clock the flight's first references would be that
+  // far into the plan's flight (a front flip 29 ms late: the hip yaw's reference stepped 0.02 → 0.26 rad in one tick
+  // and the joint swung at 18 rad/s).
+  const double t = t_clock - flight_clock_delay_s();
   const double plan_end = plan_ != nullptr ? plan_->time[plan_->samples() - 1] : t;
   const bool in_plan = plan_ != nullptr && t <= plan_end;
   if (in_plan) sample_at(*plan_, t, sample_);
@@ -336,6 +341,10 @@ void LandingController::flight(double t, std::span<JointCommand> commands) {
     c.kp = settings_.flight_kp;
     c.kd = settings_.flight_kd;
   }
+}
+
+double LandingController::flight_clock_delay_s() const {
+  return events_.liftoff_s >= 0 ? std::max(events_.liftoff_s - takeoff_end_s_, 0.0) : 0.0;
 }
 
 Vec12d LandingController::lumped_state() {

@@ -194,7 +194,10 @@ class LandingController : public Controller {
 
  private:
   void takeoff(double t, std::span<JointCommand> commands);
-  void flight(double t, std::span<JointCommand> commands);
+  void flight(double t_clock, std::span<JointCommand> commands);
+  /// How much later than the plan's liftoff the flight phase began (s, ≥ 0): the flight runs the plan's flight on
+  /// a clock delayed by it.
+  double flight_clock_delay_s() const;
   void land(double t, std::span<JointCommand> commands);
   /// Keeps every driver's torque request (feed-forward + PD at the current encoder readings) inside the joint's
   /// envelope (set_actuators; else its rated torque), less the request_fraction margin, by moving the feed-forward:

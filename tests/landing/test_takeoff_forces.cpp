@@ -65,6 +65,17 @@ struct MomentumPlan {
   }
 };
 
+/// The sensors of the robot standing still in the plan's first configuration (time 0).
+SensorReadings standing_readings(const MomentumPlan& p) {
+  Simulator sim(p.model, testing::landing_humanoid_actuators(), SimConfig{});
+  sim.reset(p.q0, VecXd::Zero(p.model.nv));
+  SensorModel sensors(p.model, SimConfig{}.sensors, SimConfig{}.time_step_s, 1);
+  SensorReadings readings;
+  sensors.record(sim);
+  sensors.read(readings);
+  return readings;
+}
+
 /// The controller's phase and WBIC command at plan time t (one tick from a standing start at t = 0).
 struct TakeoffTick {
   ExecutionPhase phase;
@@ -72,12 +83,7 @@ struct TakeoffTick {
 };
 TakeoffTick takeoff_tick(const MomentumPlan& p, double t, const LandingControllerSettings& settings,
                          VecXd* q_estimate = nullptr) {
-  Simulator sim(p.model, testing::landing_humanoid_actuators(), SimConfig{});
-  sim.reset(p.q0, VecXd::Zero(p.model.nv));
-  SensorModel sensors(p.model, SimConfig{}.sensors, SimConfig{}.time_step_s, 1);
-  SensorReadings readings;
-  sensors.record(sim);
-  sensors.read(readings);
+  SensorReadings readings = standing_readings(p);
   LandingController controller(p.model, &p.plan, landing_target_of(p.plan), p.q0.head<3>(), Vec3d::Zero(), settings);
   std::vector<JointCommand> commands(static_cast<size_t>(p.model.n_joints));
   controller.start(readings);
@@ -146,6 +152,50 @@ TEST(TakeoffMomentum, AnUnfinishedPushOffGoesOnPastTheLiftoff) {
   settings.pushoff_extension_momentum_Nms = 5;
   EXPECT_EQ(takeoff_tick(p, liftoff_s + settings.phases.max_pushoff_extension_s + 0.002, settings).phase,
             ExecutionPhase::Flight);
+}
+
+TEST(TakeoffMomentum, TheFlightRunsThePlansFlightFromTheRunsLiftoff) {
+  // The plan's flight swings an arm joint 0.1 rad per knot. After a push-off extension the flight's first reference
+  // for it is the plan's at its liftoff, not the plan's at the late clock (which is 1.3 knots into the swing).
+  MomentumPlan p;
+  const int arm = [&] {
+    for (int j = 0; j < p.model.n_joints; ++j) {
+      if (p.model.joint_names[j].find("shoulder") != std::string::npos) return j;
+    }
+    return -1;
+  }();
+  ASSERT_GE(arm, 0);
+  const double liftoff_q = p.q0[Model::q_index(arm)];
+  for (int k = MomentumPlan::kStanceKnots; k < MomentumPlan::kKnots; ++k) {
+    p.plan.q(k, Model::q_index(arm)) = liftoff_q + 0.1 * (k - MomentumPlan::kStanceKnots + 1);
+  }
+  const double liftoff_s = (MomentumPlan::kStanceKnots - 1) * MomentumPlan::kKnot_s;
+  const auto first_flight_reference = [&](double pushoff_momentum_Nms) {
+    LandingControllerSettings settings;
+    settings.pushoff_extension_momentum_Nms = pushoff_momentum_Nms;
+    SensorReadings readings = standing_readings(p);
+    LandingController controller(p.model, &p.plan, landing_target_of(p.plan), p.q0.head<3>(), Vec3d::Zero(),
+                                 settings);
+    std::vector<JointCommand> commands(static_cast<size_t>(p.model.n_joints));
+    controller.start(readings);
+    std::fill(readings.foot_contact.begin(), readings.foot_contact.end(), true);  // standing: every switch closed
+    for (double t = 0; controller.phase() != ExecutionPhase::Flight; t += settings.period_s) {
+      EXPECT_LT(t, liftoff_s + 2 * settings.phases.max_pushoff_extension_s) << "no flight";
+      if (t > liftoff_s + 2 * settings.phases.max_pushoff_extension_s) break;
+      readings.time_s = t;
+      controller.update(readings, commands);
+    }
+    return std::pair{controller.events().liftoff_s, commands[static_cast<size_t>(arm)].q_des};
+  };
+  // Standing still the robot never gains the plan's 6 N·m·s: the takeoff goes on for the longest extension.
+  const LandingControllerSettings defaults;
+  const auto [late_s, late_q] = first_flight_reference(5);
+  EXPECT_GT(late_s, liftoff_s + defaults.phases.max_pushoff_extension_s - 1e-9);
+  EXPECT_NEAR(late_q, liftoff_q, 1e-9);
+  // Without the extension the flight begins on the tick after the plan's liftoff, a fraction of a knot into it.
+  const auto [clock_s, clock_q] = first_flight_reference(7);
+  EXPECT_LT(clock_s, liftoff_s + defaults.period_s + 1e-9);
+  EXPECT_NEAR(clock_q, liftoff_q, 0.1 * (clock_s - liftoff_s) / MomentumPlan::kKnot_s + 1e-9);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "models/configuration.hpp"
 #include "models/dynamics.hpp"
 #include "models/urdf_loader.hpp"
 #include "problems/kd_problem.hpp"
@@ -20,6 +21,13 @@ const std::filesystem::path kSource(AAKD_SOURCE_DIR);
 // The NLP is solved to an absolute constraint violation of 1e-4 (m, m/s, N·m·s, m/s² per row): re-evaluated
 // residuals may exceed that only by the rounding of the re-evaluation, so 1e-3 bounds them with a 10× margin.
 constexpr double kResidualTol = 1e-3;
+// The flight's base orientation against the one its joint motion produces with the momentum conserved (below): the
+// backward-Euler knots (25 ms, 0.3–0.4 rad of rotation each on the flips) leave 4.4–5.4° at touchdown on the flips
+// and at most 1.4° on the spin and the jumps; 10° is about twice the flips'. A plan off by more turns its base in a
+// way its joints cannot make it turn.
+constexpr double kFlightRotationTol_rad = 10 * std::numbers::pi / 180;
+// Integration substeps per knot interval for that check (0.5 ms at 25 ms knots: converged to 0.1°).
+constexpr int kFlightSubsteps = 50;
 
 class ShippedMotion : public ::testing::TestWithParam<std::string> {};
 
@@ -91,6 +99,36 @@ TEST_P(ShippedMotion, AakdPlanSatisfiesItsConstraintsIndependently) {
     twist_before = twist;
   }
   EXPECT_NEAR(turned, spec.rotation_angle, std::sqrt(3.0) * spec.orientation_tolerance + kResidualTol);
+
+  // In flight nothing but the joints turns the base: moving them as the plan does (each interval at its backward-Euler
+  // rate (q_k − q_{k−1})/dt), with h_G conserved from the liftoff knot (gravity on its linear part), the base must end
+  // where the plan's does. This is what a run that tracks the plan's joints gets.
+  int liftoff = 0;
+  for (int k = 0; k < t.samples(); ++k) {
+    for (int i = 0; i < nc; ++i) liftoff = t.contact_active(k, i) ? k : liftoff;
+  }
+  ASSERT_LT(liftoff, t.samples() - 1) << "no flight";
+  const int n = model.n_joints;
+  VecXd q = t.q.row(liftoff).transpose();
+  centroidal_dynamics(model, data, q, VecXd(t.v.row(liftoff).transpose()));
+  Vec6d h = data.h_G;
+  VecXd v(model.nv);
+  for (int k = liftoff + 1; k < t.samples(); ++k) {
+    const double dt = (t.time[k] - t.time[k - 1]) / kFlightSubsteps;
+    v.tail(n) = (t.q.row(k).tail(n) - t.q.row(k - 1).tail(n)).transpose() / (t.time[k] - t.time[k - 1]);
+    for (int s = 0; s < kFlightSubsteps; ++s) {
+      centroidal_momentum_matrix(model, data, q);
+      v.head<6>() = data.A_G.leftCols<6>().partialPivLu().solve(Vec6d(h - data.A_G.rightCols(n) * v.tail(n)));
+      q = integrate<double>(model, q, VecXd(v * dt));
+      h.tail<3>() += mass * model.gravity * dt;
+    }
+    q.tail(n) = t.q.row(k).tail(n).transpose();  // the same joints as the plan's at the knot (rounding only)
+  }
+  const Mat3d R_plan_end = base_rotation<double>(q1);
+  const double rotation_error = so3_log<double>(Mat3d(R_plan_end.transpose() * base_rotation<double>(q))).norm();
+  std::cout << GetParam() << ": the flight's joint motion turns the base to within " << rotation_error * 180 / std::numbers::pi
+            << "° of the plan's touchdown orientation\n";
+  EXPECT_LT(rotation_error, kFlightRotationTol_rad);
 }
 
 // Every shipped motion (a motion joins once its convergence has been verified with this formulation, issue 4).
