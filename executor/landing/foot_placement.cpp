@@ -34,6 +34,17 @@ FootPlacement::FootPlacement(const Model& model, const VecXd& posture, double ro
     leg.J.resize(3 * static_cast<int>(leg.points.size()), static_cast<int>(leg.joints.size()));
     leg.e.resize(leg.J.rows());
   }
+  // The legs' solver workspaces, sized once (every leg has as many joints as the first: checked).
+  AAKD_DEMAND(!legs_.empty(), "FootPlacement: the model has no foot contacts");
+  const int leg_joints = static_cast<int>(legs_.front().joints.size());
+  for (const Leg& leg : legs_) {
+    AAKD_DEMAND(static_cast<int>(leg.joints.size()) == leg_joints, "FootPlacement: legs of different joint counts");
+  }
+  q_.resize(model.nq);
+  H_.resize(leg_joints, leg_joints);
+  rhs_.resize(leg_joints);
+  step_.resize(leg_joints);
+  ldlt_ = Eigen::LDLT<MatXd>(leg_joints);
   AAKD_DEMAND(lowest < 0, "FootPlacement: the feet are not below the CoM in the landing posture");
   height_ = -lowest;
   omega0_ = std::sqrt(-model.gravity.z() / height_);

@@ -126,13 +126,17 @@ LandingController::LandingController(const Model& model, const Trajectory* plan,
     sample_at(*plan, takeoff_end_s_, sample_);
     liftoff_k_W_ = sample_.h_G.head<3>();
   }
-  // Sized for every foot point up front: the touchdown tick allocates nothing.
+  // Sized for every foot point and joint up front: the first tick of a phase and the touchdown allocate nothing.
   mpc_input_.contact_p_W.reserve(points_.size());
   mpc_input_.in_contact.assign(points_.size(), false);
   wbic_cmd_.contacts.reserve(points_.size());
   mpc_contacts_.assign(points_.size(), false);
   no_contacts_.assign(points_.size(), false);
   support_.assign(points_.size(), false);
+  request_min_.resize(model.n_joints);
+  request_max_.resize(model.n_joints);
+  placed_before_.resize(model.n_joints);
+  placed_rate_.resize(model.n_joints);
   foot_down_.assign(static_cast<size_t>(*std::max_element(foot_of_point_.begin(), foot_of_point_.end()) + 1), false);
 }
 

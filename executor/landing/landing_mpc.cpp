@@ -71,6 +71,8 @@ LandingMpc::LandingMpc(double mass_kg, int contact_count, LandingMpcSettings set
   problem_.R = settings.force_weight * MatXd::Identity(3 * contact_count, 3 * contact_count);
   problem_.friction_coefficient = settings.friction_coefficient;
   problem_.max_normal_force_N = settings.max_normal_force_N;
+  states_.resize(kStateSize, settings.horizon + 1);
+  forces_.resize(3 * contact_count, settings.horizon);
 }
 
 const MpcQpSolution& LandingMpc::solve(const LandingMpcInput& in) {

@@ -20,22 +20,50 @@ Vec3d orientation_error_W(const Mat3d& R_WB_des, const Mat3d& R_WB) {
   return so3_log<double>(R_WB_des * R_WB.transpose());
 }
 
+void Wbic::QpWorkspace::resize(int variables, int inequalities) {
+  H.resize(variables, variables);
+  g.resize(variables);
+  A_eq.resize(kFloatingBaseRows, variables);
+  b_eq.resize(kFloatingBaseRows);
+  C.resize(inequalities, variables);
+  l.resize(inequalities);
+  u.resize(inequalities);
+}
+
 Wbic::Wbic(const Model& model, WbicSettings settings)
     : model_(model),
       settings_(settings),
       data_(model),
       llt_(model.nv),
+      M_inv_(model.nv, model.nv),
+      N_(model.nv, model.nv),
+      N_next_(model.nv, model.nv),
+      N_step_(model.nv, model.nv),
       I_nv_(MatXd::Identity(model.nv, model.nv)),
+      dq_(model.nv),
+      qd_cmd_(model.nv),
+      qdd_(model.nv),
+      tau_(model.nv),
       qp_(kFloatingBase + 3 * static_cast<int>(model.foot_contacts().size()), kFloatingBase,
           kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size()) + model.n_joints),
-      qp_problem_(kFloatingBase, kFloatingBase, 0),
       max_contacts_(static_cast<int>(model.foot_contacts().size())) {
+  static_assert(kFloatingBaseRows == kFloatingBase);
   // A projection's S is as large as its task or the contacts' stacked rows (the posture task: one row per joint).
   const int largest_projection = std::max(3 * max_contacts_, model.n_joints);
   if (largest_projection > kMaxProjectionRows) {
     throw InputError("WBIC: a task or contact set of " + std::to_string(largest_projection) + " rows, at most " +
                      std::to_string(kMaxProjectionRows) + " (kMaxProjectionRows)");
   }
+  if (model.nv > kMaxVelocities) {
+    throw InputError("WBIC: a model of " + std::to_string(model.nv) + " velocity coordinates, at most " +
+                     std::to_string(kMaxVelocities) + " (kMaxVelocities)");
+  }
+  out_.tau_ff.resize(model.n_joints);
+  out_.q_joint_cmd.resize(model.n_joints);
+  out_.qd_joint_cmd.resize(model.n_joints);
+  out_.qdd_cmd.resize(model.nv);
+  out_.qdd.resize(model.nv);
+  out_.f_W.resize(3, max_contacts_);
   tasks_.resize(kMaxTasks);
   projections_.resize(2 * (1 + kMaxTasks));  // the contacts and every task, kinematic and acceleration stage
   J_point_.resize(3, model.nv);
@@ -201,14 +229,14 @@ bool Wbic::solve_qp_rows(const WbicCommand& cmd, bool with_torque_rows) {
   const int nc = static_cast<int>(cmd.contacts.size());
   const int m_tau = with_torque_rows ? static_cast<int>(torque_rows_.size()) : 0;
   const int nz = kFloatingBase + 3 * nc, m_in = kFrictionRowsPerContact * nc + m_tau;
-  if (qp_problem_.H.rows() != nz || qp_problem_.C.rows() != m_in) qp_problem_ = DenseQp(nz, kFloatingBase, m_in);
-  DenseQp& p = qp_problem_;
+  QpWorkspace& p = qp_problem_;
+  p.resize(nz, m_in);
   p.H.setZero();
   p.H.diagonal().head<kFloatingBase>().setConstant(settings_.weight_floating_base);
   p.H.diagonal().tail(3 * nc).setConstant(settings_.weight_reaction_force);
   p.g.setZero();
   // Floating-base rows: M_fb,fb δ_fb − (J_cᵀ)_fb δ_f = −(M q̈_cmd + h − J_cᵀ f_des)_fb.
-  VecXd& f_des = f_des_;
+  RowsVector& f_des = f_des_;
   f_des.resize(3 * nc);
   for (int c = 0; c < nc; ++c) f_des.segment<3>(3 * c) = cmd.f_des_W.col(c);
   Vec6d residual = data_.M.topRows<kFloatingBase>() * out_.qdd_cmd + data_.nle.head<kFloatingBase>();

@@ -33,6 +33,20 @@
 
 namespace aakd {
 
+/// The most rows a WBIC task or the stacked contacts may have (3 per foot contact point; the posture task one per
+/// joint): the bound of its projections' fixed-capacity matrices.
+inline constexpr int kMaxProjectionRows = 24;
+/// The most velocity coordinates (nv) a model may have for the WBIC: with it every workspace whose size follows the
+/// contact set has a compile-time capacity, so that a touchdown or a heel lifting resizes it in place (before: 58
+/// heap allocations on the touchdown tick, session 9).
+inline constexpr int kMaxVelocities = 32;
+/// The most contact points of one tick, and their forces (3 × points, in the object: a new contact set allocates
+/// nothing).
+inline constexpr int kMaxContactPoints = kMaxProjectionRows / 3;
+using ContactForces = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxContactPoints>;
+/// A per-joint vector of the command, in the object (a command switching it between empty and n allocates nothing).
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVelocities, 1>;
+
 struct WbicGains {
   double kp_orientation = 100, kd_orientation = 20;  ///< 1/s², 1/s (acceleration-level task gains)
   double kp_com = 100, kd_com = 20;                  ///< 1/s², 1/s
@@ -63,7 +77,7 @@ struct WbicSettings {
 /// The references of one tick. Sizes: contacts and f_des_W agree; joint vectors dim n.
 struct WbicCommand {
   std::vector<int> contacts;     ///< model.contacts indices of the points in contact
-  Mat3X<double> f_des_W;         ///< 3 × contacts: desired reaction forces (world, on the robot), e.g. the MPC's
+  ContactForces f_des_W;         ///< 3 × contacts: desired reaction forces (world, on the robot), e.g. the MPC's
 
   bool track_orientation = true;
   Mat3d R_WB_des = Mat3d::Identity();
@@ -80,12 +94,12 @@ struct WbicCommand {
   Vec3d centroidal_omegadot_W_des = Vec3d::Zero();
 
   bool track_posture = true;
-  VecXd q_joint_des, qd_joint_des, qdd_joint_des;  ///< dim n (qd, qdd may be empty: zero)
+  JointVector q_joint_des, qd_joint_des, qdd_joint_des;  ///< dim n (qd, qdd may be empty: zero)
 
   /// N·m, dim n, or empty (none): bounds on the feed-forward torque of every joint a contact force acts on (the
   /// legs in stance). The QP then moves forces and base acceleration to keep those torques inside them, instead of
   /// the drivers clipping each joint on its own; if it cannot, it solves without them (WbicOutput::torque_bounded).
-  VecXd tau_min, tau_max;
+  JointVector tau_min, tau_max;
 };
 
 struct WbicOutput {
@@ -94,18 +108,15 @@ struct WbicOutput {
   VecXd qd_joint_cmd;  ///< dim n: joint velocity command, rad/s
   VecXd qdd_cmd;       ///< dim nv: task-prioritised acceleration before the QP correction
   VecXd qdd;           ///< dim nv: after the QP (q̈_cmd + [δ_fb; 0])
-  Mat3X<double> f_W;   ///< 3 × contacts: reaction forces after the QP correction (world)
+  ContactForces f_W;   ///< 3 × contacts: reaction forces after the QP correction (world)
   QpStatus qp_status = QpStatus::NumericalError;
   bool torque_bounded = false;  ///< the solution keeps the command's torque bounds
   bool solved() const { return qp_status == QpStatus::Solved; }
 };
 
-/// The most rows a WBIC task or the stacked contacts may have (3 per foot contact point; the posture task one per
-/// joint): the bound of its projections' fixed-capacity matrices.
-inline constexpr int kMaxProjectionRows = 24;
 
-/// Preallocated WBIC for one model; compute() is the 500 Hz tick, and allocates nothing once the task and contact
-/// sets have been seen.
+/// Preallocated WBIC for one model; compute() is the 500 Hz tick and allocates nothing, whatever its task and contact
+/// sets (workspaces sized at construction or with compile-time capacities).
 class Wbic {
  public:
   Wbic(const Model& model, WbicSettings settings = {});
@@ -117,18 +128,27 @@ class Wbic {
   const WbicOutput& output() const { return out_; }
   const WbicSettings& settings() const { return settings_; }
   WbicSettings& settings() { return settings_; }
+  /// A matrix or vector of at most Rows × Cols entries, stored in the object (resizing within them allocates nothing).
+  template <int Rows, int Cols>
+  using CappedMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, Rows, Cols>;
+  template <int Rows>
+  using CappedVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, Rows, 1>;
+  using RowsByVelocities = CappedMatrix<kMaxProjectionRows, kMaxVelocities>;  ///< a task's or the contacts' rows × nv
+  using VelocitiesByRows = CappedMatrix<kMaxVelocities, kMaxProjectionRows>;  ///< nv × rows
+  using RowsVector = CappedVector<kMaxProjectionRows>;
+
   /// The stacked contact Jacobian of the last tick (3·contacts × nv), for tests.
-  const MatXd& contact_jacobian() const { return J_c_; }
+  const RowsByVelocities& contact_jacobian() const { return J_c_; }
   const MatXd& mass_matrix() const { return data_.M; }
   const VecXd& nonlinear_effects() const { return data_.nle; }
 
  private:
   struct Task {
-    MatXd J;        ///< m × nv
-    VecXd Jdot_v;   ///< m
-    VecXd error;    ///< m, kinematic position error (unused when !in_position_stage)
-    VecXd xd_des;   ///< m
-    VecXd xdd_cmd;  ///< m
+    RowsByVelocities J;  ///< m × nv
+    RowsVector Jdot_v;   ///< m
+    RowsVector error;    ///< m, kinematic position error (unused when !in_position_stage)
+    RowsVector xd_des;   ///< m
+    RowsVector xdd_cmd;  ///< m
     bool in_position_stage = true;
   };
   void build_tasks(const VecXd& q, const VecXd& v, const WbicCommand& command);
@@ -147,8 +167,23 @@ class Wbic {
   struct Projection {
     ProjectionMatrix S, S_pinv, V_scaled;  ///< V_scaled: S's eigenvectors over their eigenvalues
     Eigen::SelfAdjointEigenSolver<ProjectionMatrix> eig;
-    MatXd Jpre, Jbar, MinvJt;
-    VecXd rhs;  ///< the task's right-hand side before J̄
+    RowsByVelocities Jpre;
+    VelocitiesByRows Jbar, MinvJt;
+    RowsVector rhs;  ///< the task's right-hand side before J̄
+  };
+  /// The QP over z = [δ_fb; δ_f] (DenseQp's fields, with capacities for every contact point and torque row).
+  static constexpr int kFloatingBaseRows = 6;
+  static constexpr int kMaxQpVariables = kFloatingBaseRows + kMaxProjectionRows;
+  static constexpr int kMaxQpInequalities = 5 * kMaxContactPoints + kMaxVelocities;
+  struct QpWorkspace {
+    CappedMatrix<kMaxQpVariables, kMaxQpVariables> H;
+    CappedVector<kMaxQpVariables> g;
+    CappedMatrix<kFloatingBaseRows, kMaxQpVariables> A_eq;
+    CappedVector<kFloatingBaseRows> b_eq;
+    CappedMatrix<kMaxQpInequalities, kMaxQpVariables> C;
+    CappedVector<kMaxQpInequalities> l, u;
+    void resize(int variables, int inequalities);
+    DenseQpView view() const { return {H, g, A_eq, b_eq, C, l, u}; }
   };
   Projection& next_projection() { return projections_[static_cast<std::size_t>(projection_count_++)]; }
   /// Pseudo-inverse of the symmetric positive semidefinite p.S into p.S_pinv (thresholded eigen-decomposition).
@@ -160,17 +195,19 @@ class Wbic {
   WbicSettings settings_;
   Data<double> data_;
   Eigen::LLT<MatXd> llt_;
-  MatXd M_inv_, J_c_, N_, N_next_, N_step_, I_nv_;
-  VecXd Jc_dot_v_, dq_, qd_cmd_, qdd_;
+  MatXd M_inv_, N_, N_next_, N_step_, I_nv_;  // nv × nv: sized once
+  RowsByVelocities J_c_;
+  RowsVector Jc_dot_v_;
+  VecXd dq_, qd_cmd_, qdd_;
   Mat3X<double> J_point_;
   std::vector<Task> tasks_;
   int task_count_ = 0;
   std::vector<Projection> projections_;  ///< the contacts' and each task's, in both stages
   int projection_count_ = 0;             ///< used this tick
-  VecXd f_des_;                          ///< dim 3·contacts: the command's forces, stacked
+  RowsVector f_des_;                     ///< dim 3·contacts: the command's forces, stacked
   VecXd tau_;                            ///< dim nv: the inverse dynamics of the result
   DenseQpSolver qp_;
-  DenseQp qp_problem_;
+  QpWorkspace qp_problem_;
   std::vector<int> torque_rows_;  ///< joints whose torque bounds enter the QP this tick
   VecXd tau_uncorrected_;         ///< dim n: joint torques of the command before the QP's correction
   int max_contacts_;

@@ -1,9 +1,10 @@
 // The landing controller's 500 Hz tick allocates no heap memory once its workspaces have their sizes, and neither
 // does the robot backend's tick around it: on the robot the tick runs under SCHED_FIFO with the memory locked, where
 // an allocation can take a page fault or a lock. Every malloc of the test binary (operator new and Eigen's dynamic
-// matrices alike) is counted while a tick runs; the first tick of a phase and a tick whose contact set changed may
-// size workspaces, every other tick must allocate nothing. Before (session 9): 83 allocations per landing tick, 10
-// in flight.
+// matrices alike) is counted while a tick runs, and every tick must allocate nothing: the first of a phase and the
+// touchdown too (the WBIC's workspaces have compile-time capacities, the rest are sized at construction). Session 9:
+// 83 allocations per landing tick and 10 per flight tick before, then 65 on the touchdown tick and 11 on the first
+// flight tick; session 10: none.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -65,8 +66,6 @@ std::vector<int> expect_quiet_ticks(Simulator& sim, LandingController& controlle
   sensors.read(readings);
   controller.start(readings);
   std::vector<int> ticks(4, 0);
-  int previous_phase = -1;
-  std::vector<int> previous_contacts;
   double next_tick_s = sim.time();
   const double slack_s = 0.5 * sim.time_step();
   while (sim.time() < duration_s) {
@@ -76,14 +75,8 @@ std::vector<int> expect_quiet_ticks(Simulator& sim, LandingController& controlle
       g_counting = true;
       controller.update(readings, commands);
       g_counting = false;
-      const int phase = static_cast<int>(controller.phase());
-      const std::vector<int>& contacts = controller.wbic_command().contacts;
-      if (phase == previous_phase && contacts == previous_contacts) {
-        EXPECT_EQ(g_mallocs, 0) << "t = " << readings.time_s << " s, " << to_string(controller.phase());
-      }
-      ++ticks[static_cast<size_t>(phase)];
-      previous_phase = phase;
-      previous_contacts = contacts;
+      EXPECT_EQ(g_mallocs, 0) << "t = " << readings.time_s << " s, " << to_string(controller.phase());
+      ++ticks[static_cast<size_t>(controller.phase())];
       next_tick_s += controller.period_s();
     }
     sim.step(commands);
@@ -183,8 +176,9 @@ TEST(TickAllocations, TheRobotBackendsTickAndFramesAllocateNothing) {
     }
   };
   // Each iteration's mallocs (the frames before and after the tick, and the tick), counted when neither it nor the
-  // iteration before changed the safety state or the controller's phase and contacts: the first ticks of the ramp,
-  // of the controller (its start) and of the damping, and the landing at the plan's end, size their workspaces.
+  // iteration before changed the safety state or the controller's phase and contacts: the backend's pre-flight (14),
+  // the first ticks of the ramp (6), of the controller (5: its start reserves the timing record) and of the damping
+  // (2) size their workspaces; the controller's own ticks allocate nothing (the tests above).
   long iteration_mallocs = 0, counted_mallocs = 0;
   const auto counted = [&](auto&& call) {
     g_mallocs = 0;
