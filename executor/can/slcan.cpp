@@ -38,7 +38,7 @@ std::optional<std::uint32_t> parse_hex(std::string_view digits) {
   return value;
 }
 
-void append_hex(std::string& out, std::uint32_t value, std::size_t digits) {
+void append_hex(SlcanText& out, std::uint32_t value, std::size_t digits) {
   for (std::size_t i = digits; i-- > 0;) out.push_back(kHexDigits[(value >> (4 * i)) & 0xF]);
 }
 
@@ -46,10 +46,9 @@ void append_hex(std::string& out, std::uint32_t value, std::size_t digits) {
 
 // ---- syntax ----
 
-std::string slcan_format_frame(const CanFrame& frame, std::optional<std::uint32_t> timestamp_ms) {
+SlcanText slcan_format_frame(const CanFrame& frame, std::optional<std::uint32_t> timestamp_ms) {
   AAKD_DEMAND(is_valid(frame), "slcan_format_frame: invalid frame " + to_string(frame));
-  std::string out;
-  out.reserve(kSlcanMaxLineLength + 1);
+  SlcanText out;
   out.push_back(frame.remote ? (frame.extended ? 'R' : 'r') : (frame.extended ? 'T' : 't'));
   append_hex(out, frame.id, frame.extended ? kExtendedIdDigits : kStandardIdDigits);
   out.push_back(static_cast<char>('0' + frame.dlc));
@@ -112,7 +111,11 @@ void SlcanLineSplitter::feed(std::string_view bytes) {
   for (char c : bytes) {
     if (c == kLineFeed) continue;
     if (c == kSlcanOk || c == kSlcanError) {
-      lines_.push_back(SlcanLine{std::move(current_), c, current_overlong_});
+      if (lines_.size() == lines_.capacity() && next_ > 0) {  // make room from the lines already read
+        lines_.erase(lines_.begin(), lines_.begin() + static_cast<std::ptrdiff_t>(next_));
+        next_ = 0;
+      }
+      lines_.push_back(SlcanLine{current_, c, current_overlong_});
       current_.clear();
       current_overlong_ = false;
     } else if (current_.size() < kSlcanMaxLineLength) {
@@ -124,10 +127,12 @@ void SlcanLineSplitter::feed(std::string_view bytes) {
 }
 
 std::optional<SlcanLine> SlcanLineSplitter::next() {
-  if (lines_.empty()) return std::nullopt;
-  SlcanLine line = std::move(lines_.front());
-  lines_.pop_front();
-  return line;
+  if (next_ == lines_.size()) {
+    lines_.clear();  // keeps the capacity
+    next_ = 0;
+    return std::nullopt;
+  }
+  return lines_[next_++];
 }
 
 // ---- channel ----
@@ -148,13 +153,12 @@ void SlcanChannel::flush() {
 std::optional<SlcanLine> SlcanChannel::next_line(std::chrono::microseconds timeout) {
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + timeout;
-  std::string bytes;
   while (true) {
     flush();
     if (auto line = splitter_.next()) return line;
-    bytes.clear();
-    if (port_.read_available(bytes) > 0) {
-      splitter_.feed(bytes);
+    read_buffer_.clear();
+    if (port_.read_available(read_buffer_) > 0) {
+      splitter_.feed(read_buffer_);
       continue;
     }
     const auto now = Clock::now();
@@ -370,10 +374,11 @@ std::optional<CanFrame> SlcanDevice::handle(const SlcanLine& line) {
     case 'F': {
       if (!open_ || !arg.empty()) break;
       constexpr std::uint32_t kDataOverrunBit = 1u << 3;
-      std::string status = "F";
+      SlcanText status;
+      status.push_back('F');
       append_hex(status, overrun_ ? kDataOverrunBit : 0u, 2);
       overrun_ = false;
-      status += kSlcanOk;
+      status.push_back(kSlcanOk);
       reply(status);
       return std::nullopt;
     }

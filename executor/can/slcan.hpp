@@ -8,13 +8,16 @@
 ///
 /// Parsing is incremental and robust: lines may arrive split over reads; malformed or overlong lines are counted in
 /// statistics().garbage and skipped; a BEL reply counts as an error.
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <deque>
+#include <ostream>
 #include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "executor/can/serial_port.hpp"
 #include "executor/can/transport.hpp"
@@ -30,8 +33,32 @@ inline constexpr std::size_t kSlcanMaxLineLength = 30;
 /// SLCAN timestamps count milliseconds modulo this.
 inline constexpr std::uint32_t kSlcanTimestampWrap_ms = 60000;
 
+/// A line's text, at most kSlcanMaxLineLength characters and its terminator, stored in place: formatting and
+/// splitting the 500 Hz loop's frames allocates nothing (a std::string keeps 15 characters inline; frames have 21+).
+class SlcanText {
+ public:
+  static constexpr std::size_t kCapacity = kSlcanMaxLineLength + 1;
+  /// Appends c; false (nothing appended) when full.
+  bool push_back(char c) {
+    if (size_ == kCapacity) return false;
+    chars_[size_++] = c;
+    return true;
+  }
+  void clear() { size_ = 0; }
+  std::size_t size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  std::string_view view() const { return {chars_.data(), size_}; }
+  operator std::string_view() const { return view(); }  // NOLINT: a text is used where a view is
+  friend bool operator==(const SlcanText& a, std::string_view b) { return a.view() == b; }
+  friend std::ostream& operator<<(std::ostream& os, const SlcanText& t) { return os << t.view(); }
+
+ private:
+  std::array<char, kCapacity> chars_{};
+  std::size_t size_ = 0;
+};
+
 /// "t00188A3C7C00A3199954\r" (uppercase hex; `timestamp_ms` appends 4 digits, modulo kSlcanTimestampWrap_ms).
-std::string slcan_format_frame(const CanFrame& frame, std::optional<std::uint32_t> timestamp_ms = std::nullopt);
+SlcanText slcan_format_frame(const CanFrame& frame, std::optional<std::uint32_t> timestamp_ms = std::nullopt);
 /// Parses one t/T/r/R line (without terminator). `allow_timestamp` accepts 4 trailing hex digits (adapter → host).
 /// Nullopt for anything malformed: wrong length, non-hex digit, id out of range, DLC > 8.
 std::optional<CanFrame> slcan_parse_frame(std::string_view line, bool allow_timestamp);
@@ -43,7 +70,7 @@ std::optional<int> slcan_bitrate_of_code(int code);
 
 /// One line as received: its text and the byte that ended it.
 struct SlcanLine {
-  std::string text;
+  SlcanText text;
   char terminator = kSlcanOk;  ///< kSlcanOk or kSlcanError
   bool overlong = false;       ///< longer than kSlcanMaxLineLength: text is cut, the line is garbage
 };
@@ -52,14 +79,19 @@ struct SlcanLine {
 /// than kSlcanMaxLineLength is returned once, marked overlong, when its terminator arrives; its excess is dropped.
 class SlcanLineSplitter {
  public:
+  SlcanLineSplitter() { lines_.reserve(kLineCapacity); }
   void feed(std::string_view bytes);
   std::optional<SlcanLine> next();
   /// Bytes held in an unfinished line.
   std::size_t pending() const { return current_.size(); }
 
+  /// Complete lines held without allocating (a 500 Hz tick brings one reply per motor, 20-odd lines); more grow it.
+  static constexpr std::size_t kLineCapacity = 256;
+
  private:
-  std::deque<SlcanLine> lines_;
-  std::string current_;
+  std::vector<SlcanLine> lines_;  // a queue: lines_[next_] is the oldest unread
+  std::size_t next_ = 0;
+  SlcanText current_;
   bool current_overlong_ = false;
 };
 
@@ -69,7 +101,10 @@ class SlcanLineSplitter {
 /// the next call instead of blocking).
 class SlcanChannel {
  public:
-  explicit SlcanChannel(SerialPort port) : port_(std::move(port)) {}
+  explicit SlcanChannel(SerialPort port) : port_(std::move(port)) {
+    output_.reserve(kMaxPendingOutput + SlcanText::kCapacity);
+    read_buffer_.reserve(kReadBufferReserve);
+  }
   /// Queues text; false when the output buffer already holds more than kMaxPendingOutput bytes (nothing queued).
   bool write(std::string_view text);
   /// The next complete line, reading the port for at most `timeout`.
@@ -77,12 +112,14 @@ class SlcanChannel {
   const SerialPort& port() const { return port_; }
 
   static constexpr std::size_t kMaxPendingOutput = 4096;  ///< bytes (about 130 frames)
+  static constexpr std::size_t kReadBufferReserve = 4096;  ///< bytes read from the port at once without allocating
 
  private:
   void flush();
   SerialPort port_;
   SlcanLineSplitter splitter_;
   std::string output_;
+  std::string read_buffer_;  // the last read's bytes
 };
 
 // ---- host role: we talk to an adapter ----

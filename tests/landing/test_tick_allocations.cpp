@@ -14,6 +14,8 @@
 
 #include "executor/can/imu.hpp"
 #include "executor/can/mit_protocol.hpp"
+#include "executor/can/serial_port.hpp"
+#include "executor/can/slcan.hpp"
 #include "executor/can/virtual_bus.hpp"
 #include "executor/landing/landing_controller.hpp"
 #include "executor/robot/robot_backend.hpp"
@@ -220,6 +222,44 @@ TEST(TickAllocations, TheRobotBackendsTickAndFramesAllocateNothing) {
   EXPECT_TRUE(result.completed()) << to_string(result.reason) << ": " << result.detail;
   EXPECT_GT(steady_ticks, 1000);
   EXPECT_EQ(counted_mallocs, 0);
+}
+
+TEST(TickAllocations, SlcanFramesAllocateNothing) {
+  // A 500 Hz tick's worth of traffic over SLCAN on a pty, both roles in this thread: the host sends one command per
+  // motor, the emulated adapter takes them (answering each with its z) and sends one reply per motor back. After the
+  // first ticks (which size the buffers) formatting, writing, reading and splitting the lines allocate nothing.
+  if (!AAKD_COUNTS_MALLOC) GTEST_SKIP() << "AddressSanitizer owns malloc";
+  constexpr int kMotors = 16, kTicks = 200, kWarmUpTicks = 5;
+  constexpr std::chrono::milliseconds kPatience{2000};
+  PseudoTerminal pty = open_pseudo_terminal();
+  SlcanDevice adapter(std::move(pty.master));
+  SlcanHost host(SerialPort::open(pty.slave_path, 115200), SlcanHostOptions{.require_open_ack = false});
+  while (!adapter.is_open() && adapter.receive(std::chrono::milliseconds(20))) {
+  }
+  ASSERT_TRUE(adapter.is_open());
+  const MotorProtocol protocol = spine_protocol();
+  long steady_mallocs = 0;
+  for (int tick = 0; tick < kTicks; ++tick) {
+    g_mallocs = 0;
+    g_counting = tick >= kWarmUpTicks;
+    for (int m = 1; m <= kMotors; ++m) {
+      ASSERT_TRUE(host.send(encode_command({0.1 * m, 0.0, 20.0, 0.5, 1.0}, protocol.ranges, m).frame));
+    }
+    for (int received = 0; received < kMotors; ++received) ASSERT_TRUE(adapter.receive(kPatience)) << received;
+    for (int m = 1; m <= kMotors; ++m) {
+      MotorReply reply;
+      reply.motor_id = static_cast<std::uint8_t>(m);
+      reply.position_rad = 0.1 * m;
+      ASSERT_TRUE(adapter.send(encode_reply(reply, protocol)));
+    }
+    for (int received = 0; received < kMotors; ++received) ASSERT_TRUE(host.receive(kPatience)) << received;
+    g_counting = false;
+    steady_mallocs += g_mallocs;
+  }
+  EXPECT_EQ(steady_mallocs, 0);
+  EXPECT_EQ(host.statistics().frames_received, static_cast<std::size_t>(kMotors * kTicks));
+  EXPECT_EQ(adapter.statistics().frames_received, static_cast<std::size_t>(kMotors * kTicks));
+  EXPECT_EQ(host.statistics().garbage, 0u);
 }
 
 }  // namespace
