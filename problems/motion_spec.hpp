@@ -82,8 +82,9 @@ struct MotionSpec {
   double displacement_tolerance = 0.05;    ///< m, per axis
   std::map<std::string, double> landing_posture;  ///< rad, joints not named take their initial value
   double posture_tolerance = 0.2;          ///< rad, per joint at touchdown
-  /// Angular momentum about the centre of the feet along rotation_axis_W at touchdown, [lower, upper] N·m·s; off
-  /// when lower > upper (the default). What the body keeps about its feet once the impact has stopped them.
+  /// Angular momentum about the centre of the feet along rotation_axis_W (world y without a rotation) at touchdown,
+  /// [lower, upper] N·m·s; off when lower > upper (the default). What the body keeps about its feet once the impact
+  /// has stopped them.
   Eigen::Vector2d touchdown_pivot_Nms{1, -1};
   bool has_touchdown_pivot() const { return touchdown_pivot_Nms[0] <= touchdown_pivot_Nms[1]; }
   double touchdown_foot_speed_mps = 0;     ///< m/s, the feet's horizontal speed per axis at touchdown (0: free)

@@ -9,8 +9,6 @@ namespace aakd {
 
 namespace {
 
-constexpr int kFloatingBase = 6;
-constexpr int kFrictionRowsPerContact = 5;  ///< f_z bounds, ±x and ±y pyramid faces (two-sided rows)
 constexpr int kMaxTasks = 4;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -23,8 +21,8 @@ Vec3d orientation_error_W(const Mat3d& R_WB_des, const Mat3d& R_WB) {
 void Wbic::QpWorkspace::resize(int variables, int inequalities) {
   H.resize(variables, variables);
   g.resize(variables);
-  A_eq.resize(kFloatingBaseRows, variables);
-  b_eq.resize(kFloatingBaseRows);
+  A_eq.resize(kFloatingBase, variables);
+  b_eq.resize(kFloatingBase);
   C.resize(inequalities, variables);
   l.resize(inequalities);
   u.resize(inequalities);
@@ -47,7 +45,6 @@ Wbic::Wbic(const Model& model, WbicSettings settings)
       qp_(kFloatingBase + 3 * static_cast<int>(model.foot_contacts().size()), kFloatingBase,
           kFrictionRowsPerContact * static_cast<int>(model.foot_contacts().size()) + model.n_joints),
       max_contacts_(static_cast<int>(model.foot_contacts().size())) {
-  static_assert(kFloatingBaseRows == kFloatingBase);
   // A projection's S is as large as its task or the contacts' stacked rows (the posture task: one row per joint).
   const int largest_projection = std::max(3 * max_contacts_, model.n_joints);
   if (largest_projection > kMaxProjectionRows) {

@@ -172,14 +172,15 @@ class Wbic {
     RowsVector rhs;  ///< the task's right-hand side before J̄
   };
   /// The QP over z = [δ_fb; δ_f] (DenseQp's fields, with capacities for every contact point and torque row).
-  static constexpr int kFloatingBaseRows = 6;
-  static constexpr int kMaxQpVariables = kFloatingBaseRows + kMaxProjectionRows;
-  static constexpr int kMaxQpInequalities = 5 * kMaxContactPoints + kMaxVelocities;
+  static constexpr int kFloatingBase = 6;            ///< the base's velocity coordinates (ω, v)
+  static constexpr int kFrictionRowsPerContact = 5;  ///< f_z bounds, ±x and ±y pyramid faces (two-sided rows)
+  static constexpr int kMaxQpVariables = kFloatingBase + kMaxProjectionRows;
+  static constexpr int kMaxQpInequalities = kFrictionRowsPerContact * kMaxContactPoints + kMaxVelocities;
   struct QpWorkspace {
     CappedMatrix<kMaxQpVariables, kMaxQpVariables> H;
     CappedVector<kMaxQpVariables> g;
-    CappedMatrix<kFloatingBaseRows, kMaxQpVariables> A_eq;
-    CappedVector<kFloatingBaseRows> b_eq;
+    CappedMatrix<kFloatingBase, kMaxQpVariables> A_eq;
+    CappedVector<kFloatingBase> b_eq;
     CappedMatrix<kMaxQpInequalities, kMaxQpVariables> C;
     CappedVector<kMaxQpInequalities> l, u;
     void resize(int variables, int inequalities);

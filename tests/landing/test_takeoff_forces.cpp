@@ -179,12 +179,12 @@ TEST(TakeoffMomentum, TheFlightRunsThePlansFlightFromTheRunsLiftoff) {
     std::vector<JointCommand> commands(static_cast<size_t>(p.model.n_joints));
     controller.start(readings);
     std::fill(readings.foot_contact.begin(), readings.foot_contact.end(), true);  // standing: every switch closed
-    for (double t = 0; controller.phase() != ExecutionPhase::Flight; t += settings.period_s) {
-      EXPECT_LT(t, liftoff_s + 2 * settings.phases.max_pushoff_extension_s) << "no flight";
-      if (t > liftoff_s + 2 * settings.phases.max_pushoff_extension_s) break;
+    const double give_up_s = liftoff_s + 2 * settings.phases.max_pushoff_extension_s;
+    for (double t = 0; controller.phase() != ExecutionPhase::Flight && t < give_up_s; t += settings.period_s) {
       readings.time_s = t;
       controller.update(readings, commands);
     }
+    EXPECT_EQ(controller.phase(), ExecutionPhase::Flight);
     return std::pair{controller.events().liftoff_s, commands[static_cast<size_t>(arm)].q_des};
   };
   // Standing still the robot never gains the plan's 6 N·m·s: the takeoff goes on for the longest extension.
