@@ -76,7 +76,7 @@ class FootPlacement {
   VecXd q_;
   Mat3X<double> J_point_;
   MatXd H_;
-  Eigen::LDLT<MatXd> ldlt_;  ///< of H_; kept so that a tick allocates nothing once the legs' sizes are seen
+  Eigen::LDLT<MatXd> ldlt_;  ///< of H_, sized at construction: a tick allocates nothing
   VecXd rhs_, step_;
 };
 

@@ -327,7 +327,7 @@ void LandingController::flight(double t_clock, std::span<JointCommand> commands)
   // The placed legs' rate, so that the PD follows a moving target instead of damping against it (q̇_des = 0 left
   // the hips 0.04–0.07 rad behind the placement at touchdown). Clamped: while the search converges over its first
   // ticks the placement jumps (up to 0.6 rad in a tick).
-  const bool rate_known = placed_before_.size() == n && last_flight_s_ >= 0 && t > last_flight_s_;
+  const bool rate_known = last_flight_s_ >= 0 && t > last_flight_s_;  // a flight tick before this one
   const double max_rate = settings_.max_placement_rate_radps;
   placed_rate_.setZero(n);
   if (rate_known) {

@@ -23,7 +23,7 @@ const std::filesystem::path kSource(AAKD_SOURCE_DIR);
 constexpr double kResidualTol = 1e-3;
 // The flight's base orientation against the one its joint motion produces with the momentum conserved (below): the
 // backward-Euler knots (25 ms, 0.3–0.4 rad of rotation each on the flips) leave 4.4–5.4° at touchdown on the flips
-// and at most 1.4° on the spin and the jumps; 10° is about twice the flips'. A plan off by more turns its base in a
+// and at most 1.5° on the spin and the jumps; 10° is about twice the flips'. A plan off by more turns its base in a
 // way its joints cannot make it turn.
 constexpr double kFlightRotationTol_rad = 10 * std::numbers::pi / 180;
 // Integration substeps per knot interval for that check (0.5 ms at 25 ms knots: converged to 0.1°).
