@@ -14,7 +14,21 @@ option(AAKD_BUILD_TESTS "Build the tests" ON)
 option(AAKD_BUILD_BENCH "Build the benchmarks" ON)
 option(AAKD_WERROR "Treat warnings as errors" OFF)
 
+option(AAKD_NATIVE "Compile for this machine's CPU (-march=native): Eigen's AVX paths halve the planner's time" ON)
+
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(AAKD_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native AAKD_HAS_MARCH_NATIVE)
+  if(AAKD_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+    # GCC 12 reports Eigen 3.4's AVX loads and stores, inlined from its intrinsics headers, as out of bounds or
+    # uninitialised (false positives: the generic build of the same code is clean and ASan passes it).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      add_compile_options(-Wno-array-bounds -Wno-maybe-uninitialized)
+    endif()
+  endif()
+endif()
 if(AAKD_WERROR)
   add_compile_options(-Werror)
 endif()

@@ -24,6 +24,11 @@ using Clock = std::chrono::steady_clock;
 constexpr double kIpoptInfinity = 2e19;
 /// Ipopt's file log at print level 5 shows one line per iteration plus the final statistics.
 constexpr int kLogFilePrintLevel = 5;
+/// MUMPS's working space over its own estimate, percent (Ipopt's default 1000). At 10× the estimate the planner
+/// spent 16–29 % of its time in MUMPS's memset and the page faults behind it, at every factorisation (front flip
+/// 16.8 → 13.7 s, 340 k → 22 k minor faults; back flip 30.6 → 21.6 s; the same iterates). Where 2× falls short,
+/// MUMPS reports it and Ipopt's interface enlarges the space and factorises again.
+constexpr int kMumpsWorkspacePercent = 100;
 
 /// One mutex for every solve in the process: Ipopt 3.11 + MUMPS (sequential) keep global state and are not
 /// thread-safe (build-notes.md). This is the only shared mutable state of the optimizer library, on purpose.
@@ -232,6 +237,7 @@ void set_options(Ipopt::OptionsList& list, const IpoptOptions& options) {
   list.SetStringValue("option_file_name", "");  // never read ./ipopt.opt: results must not depend on the cwd
   list.SetStringValue("sb", "yes");             // no banner: library code never prints to stdout
   list.SetIntegerValue("print_level", 0);
+  list.SetIntegerValue("mumps_mem_percent", kMumpsWorkspacePercent);
   list.SetStringValue("hessian_approximation",
                       options.hessian == HessianMode::kExact ? "exact" : "limited-memory");
   list.SetIntegerValue("limited_memory_max_history", options.limited_memory_history);

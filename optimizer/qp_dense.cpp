@@ -1,5 +1,6 @@
 #include "optimizer/qp_dense.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Jacobi>
 #include <algorithm>
 #include <cmath>
@@ -18,7 +19,7 @@ constexpr double kTinyRowNorm = 1e-300;
 constexpr double kRayTolerance = 1e-8;
 /// Two successive proximal steps are "the same step" (a ray being followed) within this relative difference.
 constexpr double kRepeatedStepTolerance = 1e-6;
-/// Negative LDLT pivots within this fraction of the largest pivot count as round-off on a zero eigenvalue.
+/// Negative eigenvalues of H within this fraction of the largest count as round-off on a zero eigenvalue.
 constexpr double kNegativeCurvatureTolerance = 1e-10;
 
 void demand_size(bool ok, const char* what, Eigen::Index expected, Eigen::Index got) {
@@ -154,17 +155,18 @@ const DenseQpResult& DenseQpSolver::solve_impl(const DenseQpView& qp, const Eige
     }
   }
   if (!strictly_convex) {
-    // Semidefinite or indefinite: the pivoted LDLT gives the inertia (allocation-free for the construction size).
-    // A local LDLT (allocating; this path is off the hot path): Eigen's sized LDLT constructor leaves members
-    // uninitialised, which UBSan reports when they are read.
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(qp.H.selfadjointView<Eigen::Lower>());
-    const auto D = ldlt.vectorD();
-    const double scale = std::max(1.0, D.cwiseAbs().maxCoeff());
-    if (ldlt.info() != Eigen::Success || !D.allFinite()) {
+    // Semidefinite or indefinite: the eigenvalues give the inertia (a local solver, allocating: this path is off the
+    // hot path). Not a pivoted LDLT: on a semidefinite H it can meet an exactly zero pivot above a column of
+    // round-off and report failure (rank 3 of 8 under AVX-512 + FMA), though the matrix is convex to rounding.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(qp.H.selfadjointView<Eigen::Lower>(),
+                                                               Eigen::EigenvaluesOnly);
+    const auto& lambda = eigen.eigenvalues();
+    if (eigen.info() != Eigen::Success || !lambda.allFinite()) {
       write_result(qp, QpStatus::NumericalError);
       return result_;
     }
-    if (D.minCoeff() < -kNegativeCurvatureTolerance * scale) {
+    const double scale = std::max(1.0, lambda.cwiseAbs().maxCoeff());
+    if (lambda.minCoeff() < -kNegativeCurvatureTolerance * scale) {
       write_result(qp, QpStatus::NonConvex);
       return result_;
     }

@@ -70,7 +70,9 @@ TEST_P(Dynamics, FusedMassMatrixAndBiasEqualCrbaAndRnea) {
   // The placements and body velocities at (q, v) are left in data, as forward_kinematics(q, v) leaves them.
   for (int i = 0; i < c.model.n_bodies; ++i) {
     EXPECT_LE((fused.v[i] - reference.v[i]).norm(), kRoundingTol * (1 + reference.v[i].norm())) << "body " << i;
-    EXPECT_EQ(fused.X_world[i].r, reference.X_world[i].r) << "body " << i;
+    // To rounding, not bit for bit: with FMA the compiler may contract the two passes' products differently.
+    EXPECT_LE((fused.X_world[i].r - reference.X_world[i].r).norm(), kRoundingTol * (1 + reference.X_world[i].r.norm()))
+        << "body " << i;
   }
 }
 

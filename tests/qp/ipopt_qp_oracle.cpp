@@ -129,6 +129,9 @@ IpoptQpResult solve_with_ipopt(const DenseQp& qp) {
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetNumericValue("tol", 1e-12);
+  // No early "acceptable" exit (default: 15 iterations in a row below 1e-6): a random MPC QP built with FMA took
+  // it at a scaled error of 2e-8 on a slow stretch; allowed to go on, it reaches 4e-13 in 81 iterations.
+  app->Options()->SetNumericValue("acceptable_tol", 1e-9);
   app->Options()->SetNumericValue("bound_relax_factor", 0.0);
   app->Options()->SetStringValue("hessian_constant", "yes");
   app->Options()->SetStringValue("jac_c_constant", "yes");
