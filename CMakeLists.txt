@@ -40,7 +40,15 @@ endif()
 # Dependencies: Debian 12 packages only (see scripts/setup.sh and ../shared/reference/build-notes.md).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+# BLAS: the generic libblas and liblapack, which Debian's alternatives resolve to the BLAS installed: OpenBLAS
+# (scripts/setup.sh), whose kernels for this CPU make a front-flip solve 10 % faster than ATLAS's generic build
+# (docs/benchmarks.md). Debian built Ceres against ATLAS: its target and its SuiteSparse search name ATLAS's own
+# libraries, which, linked first, would decide every BLAS call of the process, MUMPS's included.
+set(BLA_VENDOR Generic)
 find_package(Ceres 2.1 REQUIRED)
+get_target_property(AAKD_CERES_LIBS Ceres::ceres INTERFACE_LINK_LIBRARIES)
+list(FILTER AAKD_CERES_LIBS EXCLUDE REGEX "/lib(f77blas|atlas)\\.so$")
+set_target_properties(Ceres::ceres PROPERTIES INTERFACE_LINK_LIBRARIES "${AAKD_CERES_LIBS}")
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)

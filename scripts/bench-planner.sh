@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Solve time of the five shipped motions with KD and AAKD, beside the paper's Table III, in one run, and whether each
 # plan passes `aakd validate` (exact inverse-dynamics torques against the envelope): the paper's KD-vs-AAKD study.
-# Usage: scripts/bench-planner.sh [REPEATS]   (default 3; prints a Markdown table of medians)
+# Usage: [AAKD_BIN=CLI] scripts/bench-planner.sh [REPEATS]   (default 3; prints a Markdown table of medians)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 repeats=${1:-3}
-aakd=build/cli/aakd
+aakd=${AAKD_BIN:-build/cli/aakd}  # AAKD_BIN: another build of the CLI, for an A/B run
 [ -x "$aakd" ] || { echo "bench-planner: build first (scripts/build.sh)" >&2; exit 2; }
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT

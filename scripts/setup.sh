@@ -5,6 +5,7 @@ set -euo pipefail
 PACKAGES=(
   cmake g++ pkg-config ninja-build
   coinor-libipopt-dev libceres-dev liburdfdom-dev libeigen3-dev libsuitesparse-dev
+  libopenblas0-serial
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev libqhull-dev libgl-dev python3-can socat
