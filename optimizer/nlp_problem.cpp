@@ -1,6 +1,7 @@
 #include "optimizer/nlp_problem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "optimizer/nlp_detail.hpp"
@@ -83,6 +84,7 @@ ConstraintSet& Problem::add_constraint(std::unique_ptr<ConstraintSet> constraint
     demand(other->name() != constraint->name(),
            [&] { return "two constraint sets named '" + constraint->name() + "' (rows would be ambiguous)"; });
   const int row0 = num_rows_;
+  jacobian_offsets_.push_back(static_cast<int>(jacobian_rows_.size()));
   for (auto& entry : constraint->jacobian_blocks().entries()) {
     require_own_variable(constraint->name(), entry.col_var);
     entry.block.freeze();
@@ -174,23 +176,57 @@ void Problem::objective_gradient(const double* x, Eigen::Ref<Eigen::VectorXd> gr
   }
 }
 
+Problem::~Problem() = default;
+
+void Problem::set_threads(int threads) {
+  demand(threads >= 1, [&] { return "set_threads: " + std::to_string(threads) + " threads (at least 1)"; });
+  workers_ = threads > 1 ? std::make_unique<WorkerPool>(threads) : nullptr;
+}
+
+void Problem::for_each_task(int count, std::vector<int>& order, std::vector<double>& seconds,
+                            const std::function<void(int)>& task) const {
+  if (!workers_) {
+    for (int i = 0; i < count; ++i) task(i);
+    return;
+  }
+  const auto size = static_cast<std::size_t>(count);
+  if (order.size() != size) {
+    order.resize(size);
+    seconds.assign(size, 0.0);
+  }
+  for (int i = 0; i < count; ++i) order[static_cast<std::size_t>(i)] = i;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return seconds[static_cast<std::size_t>(a)] > seconds[static_cast<std::size_t>(b)];
+  });
+  workers_->run(count, [&](int i) {
+    const int t = order[static_cast<std::size_t>(i)];
+    const auto start = std::chrono::steady_clock::now();
+    task(t);
+    seconds[static_cast<std::size_t>(t)] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  });
+}
+
 void Problem::constraint_values(const double* x, Eigen::Ref<Eigen::VectorXd> g) const {
   const VariableValues values = view(x);
-  for (std::size_t c = 0; c < constraints_.size(); ++c)
-    constraints_[c]->values(values, g.segment(row_offsets_[c], constraints_[c]->num_rows()));
+  for_each_task(static_cast<int>(constraints_.size()), value_order_, value_seconds_, [&](int c) {
+    const auto& constraint = *constraints_[static_cast<std::size_t>(c)];
+    constraint.values(values, g.segment(row_offsets_[static_cast<std::size_t>(c)], constraint.num_rows()));
+  });
 }
 
 void Problem::jacobian_values(const double* x, Eigen::Ref<Eigen::VectorXd> values) {
   const VariableValues variables = view(x);
-  Eigen::Index e = 0;
-  for (auto& constraint : constraints_) {
-    constraint->jacobian_blocks().set_zero();
-    constraint->jacobian(variables, constraint->jacobian_blocks());
-    for (const auto& entry : constraint->jacobian_blocks().entries()) {
+  for_each_task(static_cast<int>(constraints_.size()), jacobian_order_, jacobian_seconds_, [&](int c) {
+    auto& constraint = *constraints_[static_cast<std::size_t>(c)];
+    constraint.jacobian_blocks().set_zero();
+    constraint.jacobian(variables, constraint.jacobian_blocks());
+    Eigen::Index e = jacobian_offsets_[static_cast<std::size_t>(c)];
+    for (const auto& entry : constraint.jacobian_blocks().entries()) {
       values.segment(e, entry.block.nonzeros()) = entry.block.values();
       e += entry.block.nonzeros();
     }
-  }
+  });
 }
 
 void Problem::hessian_values(const double* x, double objective_weight, const double* multipliers,
@@ -204,21 +240,25 @@ void Problem::hessian_values(const double* x, double objective_weight, const dou
     for (const auto& entry : term.hessian_blocks().entries())
       for (int e = 0; e < entry.block.nonzeros(); ++e) values[targets[t++]] += entry.block.values()[e];
   };
-  for (std::size_t c = 0; c < constraints_.size(); ++c) {
-    auto& constraint = *constraints_[c];
-    if (constraint.hessian_blocks().entries().empty()) continue;  // linear: zero Hessian
-    constraint.hessian_blocks().set_zero();
-    const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + row_offsets_[c], constraint.num_rows());
-    constraint.hessian(variables, lambda, constraint.hessian_blocks());
-    scatter(constraint, constraint_hessian_targets_[c]);
-  }
-  for (std::size_t c = 0; c < costs_.size(); ++c) {
-    auto& cost = *costs_[c];
-    if (cost.hessian_blocks().entries().empty()) continue;
-    cost.hessian_blocks().set_zero();
-    cost.hessian(variables, objective_weight, cost.hessian_blocks());
-    scatter(cost, cost_hessian_targets_[c]);
-  }
+  // Each term fills its own blocks (side by side on the workers), then they are summed in one fixed order.
+  const int n_constraints = static_cast<int>(constraints_.size());
+  for_each_task(n_constraints + static_cast<int>(costs_.size()), hessian_order_, hessian_seconds_, [&](int t) {
+    if (t < n_constraints) {
+      auto& constraint = *constraints_[static_cast<std::size_t>(t)];
+      if (constraint.hessian_blocks().entries().empty()) return;  // linear: zero Hessian
+      constraint.hessian_blocks().set_zero();
+      const Eigen::Map<const Eigen::VectorXd> lambda(multipliers + row_offsets_[static_cast<std::size_t>(t)],
+                                                     constraint.num_rows());
+      constraint.hessian(variables, lambda, constraint.hessian_blocks());
+    } else {
+      auto& cost = *costs_[static_cast<std::size_t>(t - n_constraints)];
+      if (cost.hessian_blocks().entries().empty()) return;
+      cost.hessian_blocks().set_zero();
+      cost.hessian(variables, objective_weight, cost.hessian_blocks());
+    }
+  });
+  for (std::size_t c = 0; c < constraints_.size(); ++c) scatter(*constraints_[c], constraint_hessian_targets_[c]);
+  for (std::size_t c = 0; c < costs_.size(); ++c) scatter(*costs_[c], cost_hessian_targets_[c]);
 }
 
 ConstraintViolation Problem::worst_violation(const Eigen::VectorXd& g) const {

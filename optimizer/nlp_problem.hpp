@@ -4,12 +4,14 @@
 /// The layout (variable offsets, constraint rows, the global Jacobian and lower-triangle Hessian patterns) is
 /// built incrementally as terms are added, and is fixed from then on. Solvers (ipopt_solver.hpp) and the derivative
 /// checker (derivative_check.hpp) talk to this class only.
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "optimizer/nlp.hpp"
+#include "optimizer/worker_pool.hpp"
 
 namespace aakd {
 
@@ -31,6 +33,7 @@ struct ConstraintViolation {
 class Problem {
  public:
   Problem() = default;
+  ~Problem();
   Problem(const Problem&) = delete;
   Problem& operator=(const Problem&) = delete;
 
@@ -39,6 +42,11 @@ class Problem {
   /// Adds a constraint set: freezes its patterns and checks every block refers to this problem's variables.
   ConstraintSet& add_constraint(std::unique_ptr<ConstraintSet> constraint);
   Cost& add_cost(std::unique_ptr<Cost> cost);
+  /// Evaluates the terms' values, Jacobians and Hessians on this many threads (the caller's included; 1, the
+  /// default, starts none). The terms share nothing mutable, so each runs on one thread at a time; the results are
+  /// the same to the bit whatever the count.
+  void set_threads(int threads);
+  int threads() const { return workers_ ? workers_->threads() : 1; }
 
   int num_variables() const { return num_variables_; }
   int num_constraints() const { return num_rows_; }
@@ -85,6 +93,10 @@ class Problem {
 
  private:
   void add_hessian_pattern(Term& term, std::vector<int>& targets);
+  /// Runs task(i) for i < count, on the workers when there are any; `seconds` (one per task) orders the tasks,
+  /// dearest first by their last run, so that the longest do not start last, and is updated.
+  void for_each_task(int count, std::vector<int>& order, std::vector<double>& seconds,
+                     const std::function<void(int)>& task) const;
   void require_own_variable(const std::string& term, VariableId id) const;
 
   std::vector<VariableSet> variable_sets_;
@@ -106,6 +118,12 @@ class Problem {
   std::map<std::pair<int, int>, int> hessian_index_;  // (row, col) -> entry
   std::vector<std::vector<int>> constraint_hessian_targets_;
   std::vector<std::vector<int>> cost_hessian_targets_;
+
+  std::vector<int> jacobian_offsets_;  // per constraint set: its first entry in the global Jacobian values
+  std::unique_ptr<WorkerPool> workers_;
+  // Per term (constraints, then costs): the seconds of its last evaluation, and the order of the next.
+  mutable std::vector<double> value_seconds_, jacobian_seconds_, hessian_seconds_;
+  mutable std::vector<int> value_order_, jacobian_order_, hessian_order_;
 };
 
 }  // namespace aakd

@@ -6,6 +6,7 @@
 #include <memory>
 #include <span>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "models/contact_dynamics.hpp"
@@ -544,7 +545,10 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
   const double voltage =
       spec.planning_bus_voltage_V > 0 ? spec.planning_bus_voltage_V : actuators.battery.open_circuit_voltage_V;
   const JointActuatorModel* envelope = spec.planner == PlannerKind::AAKD ? &joint_actuators : nullptr;
+  const int threads = spec.solver.threads > 0 ? spec.solver.threads
+                                              : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
   auto problem = std::make_unique<KdProblem>(model, spec, envelope, voltage);
+  problem->nlp().set_threads(threads);
   IpoptOptions options;
   options.hessian = spec.solver.exact_hessian ? HessianMode::kExact : HessianMode::kLimitedMemory;
   options.max_iterations = spec.solver.max_iterations;
@@ -646,6 +650,7 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
       break;
     }
     auto next_problem = std::make_unique<KdProblem>(model, spec, envelope, voltage, &next_correction);
+    next_problem->nlp().set_threads(threads);
     next_problem->start_from(result.solve.x);
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
     // solution's multipliers too.

@@ -228,6 +228,8 @@ MotionSpec parse_motion_spec(const std::string& text, const std::string& name, c
       throw InputError(s.where("barrier") + "expected 'adaptive' or 'monotone', got '" + barrier + "'");
     }
     so.adaptive_barrier = barrier == "adaptive";
+    so.threads = s.get("threads", so.threads);
+    if (so.threads < 0) throw InputError(s.where("threads") + "expected an integer >= 0 (0: one per core)");
     s.finish();
   }
   root.finish();

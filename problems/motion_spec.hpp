@@ -52,6 +52,8 @@ struct PlannerSolverOptions {
   /// last solution, until that gap is below torque_model_tolerance_Nm on every joint and knot.
   int torque_refinements = 8;
   double torque_model_tolerance_Nm = 1.0;
+  /// Threads evaluating the NLP's terms (Problem::set_threads; the iterates do not depend on it); 0: one per core.
+  int threads = 0;
 };
 
 struct MotionSpec {

@@ -93,6 +93,37 @@ TEST_P(Formulation, EveryTermMatchesFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd", "aakd+"),
                          [](const auto& info) { return info.param == "aakd+" ? std::string("aakd_extras") : info.param; });
 
+TEST(Formulation, EvaluationsOnSeveralThreadsEqualOneThreadsToTheBit) {
+  // Every term on its own thread, then the Hessian summed in one fixed order: the same numbers whatever the count,
+  // so the iterates do not depend on the machine. Several rounds: the order of the terms follows their timings.
+  ShortAakdProblem one, three;
+  three.problem.nlp().set_threads(3);
+  ASSERT_EQ(three.problem.nlp().threads(), 3);
+  Problem& a = one.problem.nlp();
+  Problem& b = three.problem.nlp();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.05);
+  for (int round = 0; round < 3; ++round) {
+    VecXd x = a.initial_point();
+    for (int i = 0; i < x.size(); ++i) x[i] += noise(rng);
+    VecXd lambda(a.num_constraints());
+    for (int i = 0; i < lambda.size(); ++i) lambda[i] = noise(rng);
+    VecXd g_a(a.num_constraints()), g_b(b.num_constraints());
+    a.constraint_values(x.data(), g_a);
+    b.constraint_values(x.data(), g_b);
+    EXPECT_EQ(g_a, g_b);
+    VecXd J_a(static_cast<Eigen::Index>(a.jacobian_rows().size())), J_b(J_a.size());
+    a.jacobian_values(x.data(), J_a);
+    b.jacobian_values(x.data(), J_b);
+    EXPECT_EQ(J_a, J_b);
+    VecXd H_a(static_cast<Eigen::Index>(a.hessian_rows().size())), H_b(H_a.size());
+    a.hessian_values(x.data(), 0.7, lambda.data(), H_a);
+    b.hessian_values(x.data(), 0.7, lambda.data(), H_b);
+    EXPECT_EQ(H_a, H_b);
+    EXPECT_GT(H_a.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
 TEST(Formulation, IntervalStartTorquesAreTheExactTorquesAtTheKnotBefore) {
   // Backward Euler applies knot k's force and v̇ over (t_{k−1}, t_k]: the interval-start rows carry the torques of that
   // force and v̇ at knot k − 1's configuration and velocity. At the linearisation point (the reference) the AAKD model
@@ -461,6 +492,7 @@ TEST(MotionSpecFile, BadSpecsNameTheFieldAndLine) {
   expect_spec_error("solver: {", "solver: {torque_refinements: -1, ", {"torque_refinements", "integer >= 0"});
   expect_spec_error("solver: {", "solver: {torque_model_tolerance_Nm: 0, ", {"torque_model_tolerance_Nm", "positive"});
   expect_spec_error("solver: {", "solver: {limited_memory_history: 0, ", {"limited_memory_history", "positive"});
+  expect_spec_error("solver: {", "solver: {threads: -2, ", {"threads", "integer >= 0"});
   expect_spec_error("friction: 0.8", "friction: 0.8\nplanning_torque_fraction: 1.2",
                     {"bad.yaml:", "planning_torque_fraction", "fraction in (0, 1]"});
   expect_spec_error("friction: 0.8", "friction: 0.8\nfoot_pressure_share: 0.5",
