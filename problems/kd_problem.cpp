@@ -655,6 +655,9 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
     // solution's multipliers too.
     IpoptOptions warm = options;
+    // The monotone barrier from the last solve's μ, whatever the first solve used: front flip 157 → 125 iterations
+    // in all (7 rounds both), back flip 159 → 161 (4 rounds); the single-round motions are not affected.
+    warm.barrier = BarrierStrategy::kMonotone;
     warm.max_wall_time_s = std::max(0.0, options.max_wall_time_s - result.solve.wall_time_s);  // one budget for all
     if (result.solve.multipliers.constraint_multipliers.size() == next_problem->nlp().num_constraints()) {
       warm.warm_start = result.solve.multipliers;
