@@ -655,12 +655,13 @@ PlanResult plan_motion(const Model& model, const MotionSpec& spec, const Actuato
     // Same variables and, unless an envelope fit changed its line count, the same rows: start from the last
     // solution's multipliers too.
     IpoptOptions warm = options;
-    // The monotone barrier from the last solve's μ, whatever the first solve used: front flip 157 → 125 iterations
-    // in all (7 rounds both), back flip 159 → 161 (4 rounds); the single-round motions are not affected.
-    warm.barrier = BarrierStrategy::kMonotone;
     warm.max_wall_time_s = std::max(0.0, options.max_wall_time_s - result.solve.wall_time_s);  // one budget for all
     if (result.solve.multipliers.constraint_multipliers.size() == next_problem->nlp().num_constraints()) {
       warm.warm_start = result.solve.multipliers;
+      // Then the monotone barrier from the last solve's μ, whatever the first solve used: front flip 157 → 147
+      // iterations in all (7 rounds both). A cold round keeps the spec's barrier: monotone from Ipopt's μ_init
+      // took the forward jump's first round 7 → 20 iterations.
+      warm.barrier = BarrierStrategy::kMonotone;
     }
     SolveResult next = solve_with_ipopt(next_problem->nlp(), warm, progress);
     const int round_iterations = next.iterations;
