@@ -12,7 +12,7 @@ ROBOT=models/robots/mit_humanoid.urdf
 MOTION=problems/motions/frontflip.yaml
 
 echo "== 1. robot model: $ROBOT"
-"$AAKD" model inspect "$ROBOT" | head -4
+"$AAKD" model inspect "$ROBOT" | sed -n 1,4p  # not head: with pipefail its early exit (SIGPIPE, 141) ends the script
 echo
 echo "== 2. plan: $MOTION (AAKD, Ipopt; progress on stderr)"
 "$AAKD" plan "$MOTION" -o "$OUT/frontflip.csv" --report "$OUT/frontflip.plan.html"
