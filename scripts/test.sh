@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds aakd and runs every test: Release (all tests), then the unit tests again under ASan + UBSan.
+# Builds aakd and runs every test: Release (all tests), the demo (scripts/demo.sh) to its end, then the unit tests
+# again under ASan + UBSan.
 # Usage: scripts/test.sh [--no-sanitize]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,6 +10,16 @@ jobs=$(nproc)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DAAKD_WERROR=ON >/dev/null
 cmake --build build --parallel "$jobs"
 ctest --test-dir build --output-on-failure --parallel "$jobs" --timeout 900 -LE realtime
+
+# The README's first command, end to end (its steps report a failed landing or a violation and go on; the script
+# itself must finish).
+demo_out=$(mktemp -d)
+if ! AAKD_OUT="$demo_out" scripts/demo.sh >"$demo_out/demo.log" 2>&1; then
+  tail -40 "$demo_out/demo.log"
+  echo "scripts/demo.sh failed (log above)" >&2
+  exit 1
+fi
+echo "scripts/demo.sh: ran to the end ($(grep -c '^== ' "$demo_out/demo.log") steps); outputs in $demo_out"
 
 if [ "${1:-}" != "--no-sanitize" ]; then
   # Sanitized pass over the unit tests of the areas listed here (their authors ran them clean under ASan + UBSan);
