@@ -180,7 +180,9 @@ Problem::~Problem() = default;
 
 void Problem::set_threads(int threads) {
   demand(threads >= 1, [&] { return "set_threads: " + std::to_string(threads) + " threads (at least 1)"; });
-  workers_ = threads > 1 ? std::make_unique<WorkerPool>(threads) : nullptr;
+  // One term runs on one thread at a time: threads beyond the term count would only wait.
+  const int useful = std::min(threads, static_cast<int>(constraints_.size() + costs_.size()));
+  workers_ = useful > 1 ? std::make_unique<WorkerPool>(useful) : nullptr;
 }
 
 void Problem::for_each_task(int count, std::vector<int>& order, std::vector<double>& seconds,

@@ -43,8 +43,8 @@ class Problem {
   ConstraintSet& add_constraint(std::unique_ptr<ConstraintSet> constraint);
   Cost& add_cost(std::unique_ptr<Cost> cost);
   /// Evaluates the terms' values, Jacobians and Hessians on this many threads (the caller's included; 1, the
-  /// default, starts none). The terms share nothing mutable, so each runs on one thread at a time; the results are
-  /// the same to the bit whatever the count.
+  /// default, starts none; at most one per term added so far). The terms share nothing mutable, so each runs on one
+  /// thread at a time; the results are the same to the bit whatever the count.
   void set_threads(int threads);
   int threads() const { return workers_ ? workers_->threads() : 1; }
 

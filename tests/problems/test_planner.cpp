@@ -99,6 +99,11 @@ TEST(Formulation, EvaluationsOnSeveralThreadsEqualOneThreadsToTheBit) {
   ShortAakdProblem one, three;
   three.problem.nlp().set_threads(3);
   ASSERT_EQ(three.problem.nlp().threads(), 3);
+  const int terms = static_cast<int>(one.problem.nlp().constraints().size() + one.problem.nlp().costs().size());
+  one.problem.nlp().set_threads(1000);
+  EXPECT_EQ(one.problem.nlp().threads(), terms);  // no more threads than terms
+  one.problem.nlp().set_threads(1);
+  EXPECT_EQ(one.problem.nlp().threads(), 1);
   Problem& a = one.problem.nlp();
   Problem& b = three.problem.nlp();
   std::mt19937 rng(5);
