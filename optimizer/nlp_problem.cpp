@@ -1,7 +1,6 @@
 #include "optimizer/nlp_problem.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 
 #include "optimizer/nlp_detail.hpp"
@@ -185,33 +184,17 @@ void Problem::set_threads(int threads) {
   workers_ = useful > 1 ? std::make_unique<WorkerPool>(useful) : nullptr;
 }
 
-void Problem::for_each_task(int count, std::vector<int>& order, std::vector<double>& seconds,
-                            const std::function<void(int)>& task) const {
-  if (!workers_) {
+void Problem::for_each_term(int count, const std::function<void(int)>& task) const {
+  if (workers_) {
+    workers_->run(count, task);
+  } else {
     for (int i = 0; i < count; ++i) task(i);
-    return;
   }
-  const auto size = static_cast<std::size_t>(count);
-  if (order.size() != size) {
-    order.resize(size);
-    seconds.assign(size, 0.0);
-  }
-  for (int i = 0; i < count; ++i) order[static_cast<std::size_t>(i)] = i;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return seconds[static_cast<std::size_t>(a)] > seconds[static_cast<std::size_t>(b)];
-  });
-  workers_->run(count, [&](int i) {
-    const int t = order[static_cast<std::size_t>(i)];
-    const auto start = std::chrono::steady_clock::now();
-    task(t);
-    seconds[static_cast<std::size_t>(t)] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  });
 }
 
 void Problem::constraint_values(const double* x, Eigen::Ref<Eigen::VectorXd> g) const {
   const VariableValues values = view(x);
-  for_each_task(static_cast<int>(constraints_.size()), value_order_, value_seconds_, [&](int c) {
+  for_each_term(static_cast<int>(constraints_.size()), [&](int c) {
     const auto& constraint = *constraints_[static_cast<std::size_t>(c)];
     constraint.values(values, g.segment(row_offsets_[static_cast<std::size_t>(c)], constraint.num_rows()));
   });
@@ -219,7 +202,7 @@ void Problem::constraint_values(const double* x, Eigen::Ref<Eigen::VectorXd> g) 
 
 void Problem::jacobian_values(const double* x, Eigen::Ref<Eigen::VectorXd> values) {
   const VariableValues variables = view(x);
-  for_each_task(static_cast<int>(constraints_.size()), jacobian_order_, jacobian_seconds_, [&](int c) {
+  for_each_term(static_cast<int>(constraints_.size()), [&](int c) {
     auto& constraint = *constraints_[static_cast<std::size_t>(c)];
     constraint.jacobian_blocks().set_zero();
     constraint.jacobian(variables, constraint.jacobian_blocks());
@@ -244,7 +227,7 @@ void Problem::hessian_values(const double* x, double objective_weight, const dou
   };
   // Each term fills its own blocks (side by side on the workers), then they are summed in one fixed order.
   const int n_constraints = static_cast<int>(constraints_.size());
-  for_each_task(n_constraints + static_cast<int>(costs_.size()), hessian_order_, hessian_seconds_, [&](int t) {
+  for_each_term(n_constraints + static_cast<int>(costs_.size()), [&](int t) {
     if (t < n_constraints) {
       auto& constraint = *constraints_[static_cast<std::size_t>(t)];
       if (constraint.hessian_blocks().entries().empty()) return;  // linear: zero Hessian

@@ -93,10 +93,9 @@ class Problem {
 
  private:
   void add_hessian_pattern(Term& term, std::vector<int>& targets);
-  /// Runs task(i) for i < count, on the workers when there are any; `seconds` (one per task) orders the tasks,
-  /// dearest first by their last run, so that the longest do not start last, and is updated.
-  void for_each_task(int count, std::vector<int>& order, std::vector<double>& seconds,
-                     const std::function<void(int)>& task) const;
+  /// Runs task(i) for each term index i < count, on the workers when there are any. In the order the terms were
+  /// added: ordered dearest first by their timings, the front flip solved no faster (10.4–10.7 s both ways).
+  void for_each_term(int count, const std::function<void(int)>& task) const;
   void require_own_variable(const std::string& term, VariableId id) const;
 
   std::vector<VariableSet> variable_sets_;
@@ -121,9 +120,6 @@ class Problem {
 
   std::vector<int> jacobian_offsets_;  // per constraint set: its first entry in the global Jacobian values
   std::unique_ptr<WorkerPool> workers_;
-  // Per term (constraints, then costs): the seconds of its last evaluation, and the order of the next.
-  mutable std::vector<double> value_seconds_, jacobian_seconds_, hessian_seconds_;
-  mutable std::vector<int> value_order_, jacobian_order_, hessian_order_;
 };
 
 }  // namespace aakd

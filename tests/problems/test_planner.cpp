@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(Planners, Formulation, ::testing::Values("kd", "aakd", 
 
 TEST(Formulation, EvaluationsOnSeveralThreadsEqualOneThreadsToTheBit) {
   // Every term on its own thread, then the Hessian summed in one fixed order: the same numbers whatever the count,
-  // so the iterates do not depend on the machine. Several rounds: the order of the terms follows their timings.
+  // so the iterates do not depend on the machine. Several points: which thread takes which term varies.
   ShortAakdProblem one, three;
   three.problem.nlp().set_threads(3);
   ASSERT_EQ(three.problem.nlp().threads(), 3);
